@@ -1,0 +1,91 @@
+"""A differential-drive base driven like a real motor controller (pure: time is passed in).
+
+    base = DiffDriveBase(limits)
+    base.set_command(v, w, t)     # from cmd_vel; non-finite commands are ignored and counted
+    v, w = base.step(dt, t)       # the velocity the wheels hold over [t, t + dt]
+
+Each step the actual speed moves toward the command, separately for v and ω: at most
+`max_accel` while its magnitude grows, at most `max_decel` while it shrinks (through zero, it
+first brakes to zero at `max_decel`, then speeds up the other way at `max_accel`, within one
+step). Commands are clamped to the limits. Watchdog: when no valid command came for
+`watchdog_s` (0.5 s), the target becomes (0, 0), so the base brakes to a stop at the braking
+deceleration, as a motor controller does when its host goes quiet.
+"""
+from __future__ import annotations
+
+import math
+
+from sim2d.model import RobotLimits
+
+WATCHDOG_S = 0.5
+
+
+def approach(current: float, target: float, accel: float, decel: float, dt: float) -> float:
+    """`current` moved toward `target` over dt: `accel` while |speed| grows, `decel` while it shrinks."""
+    if current == target:
+        return current
+    if current != 0.0 and (target / current < 0.0 or target == 0.0):
+        # Braking toward zero first (the target is zero or on the other side of it).
+        t_stop = abs(current) / decel
+        if t_stop >= dt:
+            return current - math.copysign(decel * dt, current)
+        current, dt = 0.0, dt - t_stop
+        if target == 0.0:
+            return 0.0
+    if abs(target) > abs(current):
+        step = accel * dt
+    else:
+        step = decel * dt
+    if abs(target - current) <= step:
+        return target
+    return current + math.copysign(step, target - current)
+
+
+class DiffDriveBase:
+    """The robot's base: commanded and actual (v [m/s], ω [rad/s]) under RobotLimits."""
+
+    def __init__(self, limits: RobotLimits, watchdog_s: float = WATCHDOG_S):
+        self.limits = limits
+        self.watchdog_s = watchdog_s
+        self.v = 0.0  # actual forward speed [m/s]
+        self.w = 0.0  # actual yaw rate [rad/s]
+        self.cmd_v = 0.0  # clamped command [m/s]
+        self.cmd_w = 0.0  # clamped command [rad/s]
+        self.last_command_t: float | None = None  # sim time of the last valid command
+        self.ignored_commands = 0  # non-finite commands dropped
+        self.clamped_commands = 0  # valid commands outside the limits
+        self.watchdog_trips = 0  # times the watchdog took over
+        self._stopped_by_watchdog = False
+
+    def set_command(self, v: float, w: float, t: float) -> bool:
+        """Take a velocity command at sim time t; returns False (and counts it) if not finite."""
+        if not (math.isfinite(v) and math.isfinite(w)):
+            self.ignored_commands += 1
+            return False
+        lim = self.limits
+        cv = min(max(v, lim.min_speed_mps), lim.max_speed_mps)
+        cw = min(max(w, -lim.max_yaw_rate_rps), lim.max_yaw_rate_rps)
+        if cv != v or cw != w:
+            self.clamped_commands += 1
+        self.cmd_v, self.cmd_w = cv, cw
+        self.last_command_t = t
+        self._stopped_by_watchdog = False
+        return True
+
+    def watchdog_active(self, t: float) -> bool:
+        """True when no valid command came within `watchdog_s` before t (or none ever)."""
+        return self.last_command_t is None or t - self.last_command_t >= self.watchdog_s
+
+    def step(self, dt: float, t: float) -> tuple[float, float]:
+        """Update the actual speeds over [t, t + dt]; returns (v, ω) held over that interval."""
+        if self.watchdog_active(t):
+            if not self._stopped_by_watchdog and self.last_command_t is not None:
+                self.watchdog_trips += 1
+            self._stopped_by_watchdog = True
+            tv, tw = 0.0, 0.0
+        else:
+            tv, tw = self.cmd_v, self.cmd_w
+        lim = self.limits
+        self.v = approach(self.v, tv, lim.max_accel_mps2, lim.max_decel_mps2, dt)
+        self.w = approach(self.w, tw, lim.max_yaw_accel_rps2, lim.max_yaw_decel_rps2, dt)
+        return self.v, self.w
