@@ -1,0 +1,96 @@
+"""Controller configuration: one typed, validated dataclass; units in the names.
+
+Defaults follow the paper's Table 4 (through `sim2d.model.RobotLimits`) where it gives a value;
+every other value is ours and the README says why.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, fields
+
+from services.errors import InputError
+from sim2d.model import RobotLimits
+
+
+@dataclass(frozen=True)
+class ControllerConfig:
+    limits: RobotLimits = field(default_factory=RobotLimits)  # Table 4, braking from sim2d
+    robot_radius_m: float = 0.2
+    safety_margin_m: float = 0.05  # kept free around the disc; also covers the distance-field error
+
+    # sampling and rollouts (Sec. 4)
+    control_period_s: float = 0.1  # Δt of (21) and (23), Table 4
+    horizon_s: float = 3.0  # constant (v, ω) rollout length: 30 steps of Δt
+    v_samples: int = 20
+    w_samples: int = 21  # odd, so that ω = 0 sits in a centred window
+    grid_resolution_m: float = 0.05  # local distance field cell
+
+    # critic weights (25), (33); every term is normalised over the candidates first
+    heading_weight: float = 1.0  # α, Head
+    clearance_weight: float = 0.8  # β, Obs
+    speed_weight: float = 0.6  # γ, Vel (dwa); ξmax for idwa
+    path_weight: float = 0.8  # φ, Mis
+    clearance_cap_m: float = 1.0  # Obs: clearance beyond this is as good as this (and not computed)
+
+    # adaptive speed weight (26)-(29)
+    xi_min: float = 0.15  # ξ in a dense area right at the robot
+    dense_gap_factor: float = 2.0  # a gap is dense when D_ab <= factor * 2 * R_c (paper: factor 1)
+    cluster_join_m: float = 0.12  # adjacent returns closer than this belong to one obstacle
+    dense_sector_rad: float = math.pi / 2  # half-angle of the sector ahead that (27) looks at
+    safety_gamma: float = 0.4  # γ of (28): Ds = γ · vmax² / (2 · va)
+
+    # offset term (30)-(32)
+    path_resample_m: float = 0.05
+
+    # fusion (Sec. 6) and goal checking
+    local_goal_radius_m: float = 0.5  # switch to the next key node inside this radius
+    pass_radius_m: float = 1.5  # ... or when past the node and this close to it
+    goal_tolerance_m: float = 0.25  # scenario's goal_tolerance
+
+    # input freshness
+    stale_after_s: float = 0.5
+
+    # stuck handling (recovery.py)
+    stuck_window_s: float = 5.0
+    stuck_progress_m: float = 0.1
+    recovery_turn_rad: float = math.pi / 2
+    recovery_timeout_s: float = 8.0
+    max_recoveries: int = 3
+
+    # ablation switches (idwa only)
+    adaptive_speed: bool = True  # ξ of (29); off: fixed speed_weight
+    path_offset: bool = True  # Mis of (30)-(32); off: φ = 0
+
+    def __post_init__(self):
+        for f in fields(self):
+            value = getattr(self, f.name)
+            if f.name in ("limits", "adaptive_speed", "path_offset"):
+                continue
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+                raise InputError(f"must be a finite number, got {value!r}", field=f.name)
+            if value < 0:
+                raise InputError(f"must not be negative, got {value}", field=f.name)
+        for name in ("control_period_s", "horizon_s", "grid_resolution_m", "path_resample_m",
+                     "robot_radius_m", "clearance_cap_m"):
+            if getattr(self, name) <= 0:
+                raise InputError("must be positive", field=name)
+        for name in ("v_samples", "w_samples"):
+            if int(getattr(self, name)) != getattr(self, name) or getattr(self, name) < 2:
+                raise InputError("must be an integer >= 2", field=name)
+        if self.xi_min > self.speed_weight:
+            raise InputError("must not exceed speed_weight (ξmax)", field="xi_min")
+        lim = self.limits
+        if lim.max_speed_mps < lim.min_speed_mps:
+            raise InputError("max_speed_mps below min_speed_mps", field="limits")
+        if min(lim.max_accel_mps2, lim.max_decel_mps2, lim.max_yaw_accel_rps2, lim.max_yaw_decel_rps2) <= 0:
+            raise InputError("accelerations and decelerations must be positive", field="limits")
+
+    @property
+    def steps(self) -> int:
+        """Rollout steps of Δt over the horizon (30 for 3 s at 0.1 s)."""
+        return max(1, int(round(self.horizon_s / self.control_period_s)))
+
+    @property
+    def inflation_m(self) -> float:
+        """R_c of (26): the disc plus its margin."""
+        return self.robot_radius_m + self.safety_margin_m

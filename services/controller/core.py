@@ -1,0 +1,299 @@
+"""The local controller: DWA (Sec. 4) and IDWA (Sec. 5, 6) behind one interface.
+
+    ctrl = make_controller("idwa")            # or "dwa", the paper's baseline
+    out = ctrl.step(Input(stamp_s, pose, velocity, Scan.from_msg(scan_msg), goal, path))
+    out.v, out.w, out.status, out.trajectory, out.critics
+
+One step reads top to bottom in `Controller._plan`: the dynamic window (22, 23), samples, rollouts
+(21), clearance from a local distance field over the lidar points, admissibility (24) and the
+no-contact rule, then the critics' weighted, normalised costs (25) or (33), and the cheapest pair.
+No middleware, no files, no clock: time is the input's stamps; the same inputs give the same output.
+"""
+from __future__ import annotations
+
+import enum
+import math
+from dataclasses import dataclass, field
+from typing import Sequence
+
+import numpy as np
+
+from services.controller import critics as cr
+from services.controller import density, window
+from services.controller.config import ControllerConfig
+from services.controller.fusion import GlobalPath, LocalGoals, goal_reached
+from services.controller.recovery import ProgressMonitor, RotateRecovery, free_side
+
+
+class Status(str, enum.Enum):
+    OK = "ok"
+    NO_ADMISSIBLE = "no_admissible"  # nothing in the window is safe: braking at the limits
+    GOAL_REACHED = "goal_reached"
+    NO_PLAN = "no_plan"  # no goal (dwa, idwa) or no global path (idwa)
+    STALE_INPUT = "stale_input"  # scan or odometry older than stale_after_s: braking
+    RECOVERING = "recovering"  # rotating in place after no progress; replan requested
+    STUCK = "stuck"  # recoveries used up: braking, replan requested
+
+
+@dataclass(frozen=True)
+class Scan:
+    """A sensor_msgs/LaserScan in the robot frame (REP 117: +inf = no return)."""
+
+    ranges: np.ndarray
+    angle_min: float
+    angle_increment: float
+    range_min: float
+    range_max: float
+    stamp_s: float
+
+    @classmethod
+    def from_msg(cls, msg, stamp_s: float | None = None) -> "Scan":
+        """From any LaserScan-shaped object (rosbags, rclpy, our codec): header.stamp sec/nanosec."""
+        if stamp_s is None:
+            stamp_s = msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
+        return cls(np.asarray(msg.ranges, dtype=float), float(msg.angle_min), float(msg.angle_increment),
+                   float(msg.range_min), float(msg.range_max), float(stamp_s))
+
+
+@dataclass(frozen=True)
+class Input:
+    """One control step's input."""
+
+    stamp_s: float  # this step's time (the scan's stamp, answered on cmd_vel)
+    pose: tuple[float, float, float]  # x, y (m), θ (rad) in odom
+    velocity: tuple[float, float]  # v (m/s), ω (rad/s) from odometry
+    scan: Scan
+    goal: tuple[float, float] | None = None  # None: the path's last waypoint
+    path: Sequence[tuple[float, float]] | np.ndarray | None = None  # key nodes start→goal (idwa)
+    odom_stamp_s: float | None = None  # None: same as stamp_s
+
+
+@dataclass(frozen=True)
+class CriticScore:
+    raw: float  # the critic's own cost of the winner
+    normalised: float  # in [0, 1] over the admissible candidates
+    weight: float  # the weight this step (ξ for adaptive_speed)
+    weighted: float  # weight · normalised, its share of the total
+
+
+@dataclass
+class Output:
+    stamp_s: float
+    status: Status
+    v: float  # m/s command
+    w: float  # rad/s command
+    trajectory: np.ndarray  # (T + 1, 3) poses x, y, θ in odom: the chosen (or braking) rollout
+    reason: str = ""  # why, in words
+    critics: dict[str, CriticScore] = field(default_factory=dict)  # the winner's scores
+    replan_requested: bool = False
+    local_goal: tuple[float, float] | None = None
+    xi: float | None = None  # this step's adaptive speed weight (idwa)
+    candidates: cr.Candidates | None = None  # every candidate and its per-critic scores, for debugging
+
+
+class Controller:
+    """A DWA-family controller: a set of critics and whether it follows a global path."""
+
+    def __init__(self, name: str, config: ControllerConfig, critics: list[cr.Critic], follows_path: bool):
+        self.name = name
+        self.config = config
+        self.critics = critics
+        self.follows_path = follows_path
+        self.progress = ProgressMonitor(config.stuck_window_s, config.stuck_progress_m)
+        self.recovery = RotateRecovery(config.limits, config.control_period_s,
+                                       config.recovery_turn_rad, config.recovery_timeout_s)
+        self.reset()
+
+    def reset(self) -> None:
+        """Forget the path, goal, local goal and stuck state."""
+        self._path: GlobalPath | None = None
+        self._goals: LocalGoals | None = None
+        self._goal: tuple[float, float] | None = None
+        self._recoveries = 0
+        self._stuck = False
+        self.progress.reset()
+        self.recovery.active = False
+
+    # -- one step ---------------------------------------------------------------------------
+
+    def step(self, inp: Input) -> Output:
+        cfg = self.config
+        stale = self._staleness(inp)
+        if stale:
+            return self._brake(inp, Status.STALE_INPUT, stale)
+        goal = self._take_plan(inp)
+        if goal is None:
+            why = "no global path" if self.follows_path else "no goal"
+            return self._brake(inp, Status.NO_PLAN, why)
+        xy = (inp.pose[0], inp.pose[1])
+        if goal_reached(xy, goal, cfg.goal_tolerance_m):
+            self.progress.reset()
+            return Output(inp.stamp_s, Status.GOAL_REACHED, 0.0, 0.0, np.array([inp.pose], dtype=float),
+                          reason=f"within {cfg.goal_tolerance_m} m of the goal", local_goal=goal)
+        if self._goals is not None:
+            self._goals.update(xy)
+        held = self._stuck_handling(inp, goal)
+        if held is not None:
+            return held
+        return self._plan(inp, goal)
+
+    def _plan(self, inp: Input, goal: tuple[float, float]) -> Output:
+        cfg, lim, dt = self.config, self.config.limits, self.config.control_period_s
+        v0, w0 = inp.velocity
+        target, next_target, reach = self._targets(goal)
+        final = next_target is None
+
+        win = window.dynamic_window(v0, w0, lim, dt)
+        if final:  # slow down so as to be able to stop at the goal, like an obstacle there
+            d_goal = math.hypot(goal[0] - inp.pose[0], goal[1] - inp.pose[1])
+            cap = math.sqrt(2.0 * lim.max_decel_mps2 * max(d_goal - 0.5 * cfg.goal_tolerance_m, 0.0))
+            win = window.Window(win.v_lo, max(win.v_lo, min(win.v_hi, cap)), win.w_lo, win.w_hi)
+        v, w = window.sample(win, cfg.v_samples, cfg.w_samples)
+        local = window.rollout(v, w, dt, cfg.steps)
+
+        ret = density.returns_from_scan(inp.scan.ranges, inp.scan.angle_min, inp.scan.angle_increment,
+                                        inp.scan.range_min, inp.scan.range_max)
+        reach_m = cfg.clearance_cap_m + cfg.robot_radius_m
+        clearance = window.point_clearance(local[..., :2], ret.points, reach_m, cfg.grid_resolution_m) \
+            - cfg.robot_radius_m
+        free = window.free_length(clearance, v, dt, cfg.safety_margin_m)
+        ok = np.isinf(free) & window.admissible(v, w, free, lim)  # no contact in the horizon, and (24)
+
+        xi = None
+        if any(isinstance(c, cr.AdaptiveSpeedCritic) for c in self.critics):
+            ds = density.safety_distance(cfg.safety_gamma, lim.max_speed_mps, lim.max_accel_mps2)
+            min_obs = density.dense_min_obs(ret, cfg.robot_radius_m, cfg.inflation_m, cfg.dense_gap_factor,
+                                            cfg.cluster_join_m, cfg.dense_sector_rad)
+            xi = density.adaptive_weight(min_obs, ds, cfg.xi_min, cfg.speed_weight)
+        cand = cr.Candidates(v, w, window.to_world(local, inp.pose), clearance.min(axis=1), ok)
+        ctx = cr.Context(target=np.asarray(target, dtype=float), reach_radius_m=reach,
+                         next_target=None if final else np.asarray(next_target, dtype=float),
+                         v_max_mps=lim.max_speed_mps, path=self._path, xi=1.0 if xi is None else xi)
+
+        if not ok.any():
+            out = self._brake(inp, Status.NO_ADMISSIBLE,
+                              f"none of {v.size} candidates is admissible (contact within "
+                              f"{cfg.horizon_s} s or braking limit (24))")
+            out.candidates, out.xi, out.local_goal = cand, xi, tuple(map(float, target))
+            return out
+
+        total = np.zeros(v.size)
+        raws, norms, weights = {}, {}, {}
+        for critic in self.critics:
+            raw = critic.score(cand, ctx)
+            norm = cr.normalise(raw, ok, critic.resolution)
+            weights[critic.name] = critic.weight_in(ctx)
+            raws[critic.name], norms[critic.name] = raw, norm
+            cand.scores[critic.name] = weights[critic.name] * norm
+            total += cand.scores[critic.name]
+        total[~ok] = np.inf
+        cand.total = total
+        best = int(np.argmin(total))  # first of equals: deterministic
+        scores = {n: CriticScore(float(raws[n][best]), float(norms[n][best]), float(weights[n]),
+                                 float(cand.scores[n][best])) for n in raws}
+        return Output(inp.stamp_s, Status.OK, float(v[best]), float(w[best]), cand.poses[best],
+                      reason=f"best of {int(ok.sum())} admissible / {v.size} candidates", critics=scores,
+                      local_goal=tuple(map(float, target)), xi=xi, candidates=cand)
+
+    # -- helpers ----------------------------------------------------------------------------
+
+    def _staleness(self, inp: Input) -> str:
+        limit = self.config.stale_after_s
+        for what, stamp in (("scan", inp.scan.stamp_s), ("odometry", inp.odom_stamp_s)):
+            if stamp is not None and abs(inp.stamp_s - stamp) > limit:
+                return f"{what} stamp {stamp:.3f} s is {inp.stamp_s - stamp:+.3f} s off the step at {inp.stamp_s:.3f} s"
+        return ""
+
+    def _take_plan(self, inp: Input) -> tuple[float, float] | None:
+        """Adopt a new path or goal (resetting progress); return the final goal or None."""
+        path = inp.path if inp.path is not None and len(inp.path) >= 2 else None
+        if self.follows_path:
+            if path is None:
+                return None
+            if self._path is None or not self._path.same(path):
+                self._path = GlobalPath(path, self.config.path_resample_m)
+                self._goals = LocalGoals(self._path, self.config.local_goal_radius_m, self.config.pass_radius_m)
+                self._new_plan()
+        goal = inp.goal if inp.goal is not None else (tuple(path[-1]) if path is not None else None)
+        if goal is None:
+            return None
+        goal = (float(goal[0]), float(goal[1]))
+        if goal != self._goal:
+            self._goal = goal
+            self._new_plan()
+        return goal
+
+    def _new_plan(self) -> None:
+        self.progress.reset()
+        self._recoveries = 0
+        self._stuck = False
+        self.recovery.active = False
+
+    def _targets(self, goal) -> tuple[tuple[float, float], tuple[float, float] | None, float]:
+        """The local goal, the key node after it (None when it is the goal) and its reach radius."""
+        if self._goals is None or self._goals.next_goal is None:
+            return goal, None, self.config.goal_tolerance_m
+        return tuple(self._goals.goal), tuple(self._goals.next_goal), self.config.local_goal_radius_m
+
+    def _remaining(self, inp: Input, goal) -> float:
+        if self._goals is not None:
+            return self._goals.remaining_m(inp.pose[:2])
+        return math.hypot(goal[0] - inp.pose[0], goal[1] - inp.pose[1])
+
+    def _stuck_handling(self, inp: Input, goal) -> Output | None:
+        """Recovering, stuck, or None to plan normally."""
+        v0, w0 = inp.velocity
+        if self.recovery.active:
+            v, w = self.recovery.step(inp.stamp_s, inp.pose[2], v0, w0)
+            if not self.recovery.active:
+                self.progress.reset()
+            return self._command(inp, Status.RECOVERING, v, w, "rotating in place after no progress", True)
+        if self._stuck:
+            return self._brake(inp, Status.STUCK, f"no progress after {self._recoveries} recoveries", True)
+        if self.progress.update(inp.stamp_s, self._remaining(inp, goal)):
+            cfg = self.config
+            if self._recoveries >= cfg.max_recoveries:
+                self._stuck = True
+                return self._brake(inp, Status.STUCK, f"no progress after {self._recoveries} recoveries", True)
+            self._recoveries += 1
+            s = inp.scan
+            bearings = s.angle_min + s.angle_increment * np.arange(np.size(s.ranges))
+            self.recovery.start(inp.stamp_s, inp.pose[2], free_side(bearings, np.asarray(s.ranges), s.range_max))
+            v, w = self.recovery.step(inp.stamp_s, inp.pose[2], v0, w0)
+            why = f"less than {cfg.stuck_progress_m} m of progress in {cfg.stuck_window_s} s: recovery {self._recoveries}"
+            return self._command(inp, Status.RECOVERING, v, w, why, True)
+        if self.progress.progressed:
+            self._recoveries = 0
+        return None
+
+    def _brake(self, inp: Input, status: Status, reason: str, replan: bool = False) -> Output:
+        v, w = window.brake_command(inp.velocity[0], inp.velocity[1], self.config.limits, self.config.control_period_s)
+        return self._command(inp, status, v, w, reason, replan)
+
+    def _command(self, inp: Input, status: Status, v: float, w: float, reason: str, replan: bool) -> Output:
+        cfg = self.config
+        local = window.brake_rollout(v, w, cfg.limits, cfg.control_period_s, cfg.steps)
+        return Output(inp.stamp_s, status, v, w, window.to_world(local, inp.pose), reason=reason,
+                      replan_requested=replan,
+                      local_goal=None if self._goals is None else tuple(map(float, self._goals.goal)))
+
+
+CONTROLLERS = ("idwa", "dwa")
+
+
+def make_controller(name: str, config: ControllerConfig | None = None) -> Controller:
+    """The controller by name: "dwa" (Sec. 4: straight for the goal, cost (25)) or "idwa"
+    (Sec. 5-6: key nodes as local goals, ξ of (29) and Mis of (30)-(32), cost (33))."""
+    cfg = config or ControllerConfig()
+    heading = cr.HeadingCritic(cfg.heading_weight, resolution=0.3)  # rad
+    clearance = cr.ClearanceCritic(cfg.clearance_weight, resolution=0.2, cap_m=cfg.clearance_cap_m)  # m
+    if name == "dwa":
+        return Controller(name, cfg, [heading, clearance, cr.SpeedCritic(cfg.speed_weight, resolution=0.05)],
+                          follows_path=False)
+    if name == "idwa":
+        speed_cls = cr.AdaptiveSpeedCritic if cfg.adaptive_speed else cr.SpeedCritic
+        critics = [heading, clearance, speed_cls(cfg.speed_weight, resolution=0.05)]
+        if cfg.path_offset:
+            critics.append(cr.PathOffsetCritic(cfg.path_weight, resolution=0.5))  # m
+        return Controller(name, cfg, critics, follows_path=True)
+    raise ValueError(f"unknown controller {name!r}; choose one of {', '.join(CONTROLLERS)}")

@@ -1,0 +1,140 @@
+"""Trajectory critics, in the manner of Nav2 DWB: each has a name, a weight and
+`score(candidates, context) -> raw cost per candidate` (>= 0, lower is better).
+
+The controller normalises every critic's raw costs over the admissible candidates to [0, 1]
+(min-max, with a per-critic `resolution` below which a spread is not stretched to the full range),
+multiplies by `weight_in(context)` and sums: formula (25) for dwa, (33) for idwa. The paper prints
+Obs and Vel as goods; here each is turned into a cost (FORMULAS.md, Sec. 4).
+
+A new term is a new subclass; the paper's additions are `AdaptiveSpeedCritic` (ξ replaces the
+speed weight, (29)) and `PathOffsetCritic` (Mis, (30)-(32)).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from services.controller.fusion import GlobalPath
+
+
+@dataclass
+class Candidates:
+    """All sampled (v, ω) pairs of one step and their rollouts (world frame)."""
+
+    v: np.ndarray  # (N,) m/s
+    w: np.ndarray  # (N,) rad/s
+    poses: np.ndarray  # (N, T + 1, 3) x, y, θ; index 0 is the current pose
+    clearance: np.ndarray  # (N,) least surface clearance along the rollout, m (+inf: nothing near)
+    admissible: np.ndarray  # (N,) bool: (24) and no contact within the horizon
+    scores: dict[str, np.ndarray] = field(default_factory=dict)  # weighted, normalised, per critic
+    total: np.ndarray | None = None  # (N,) summed cost, +inf where not admissible
+
+
+@dataclass
+class Context:
+    """What the critics may read besides the candidates."""
+
+    target: np.ndarray  # (2,) the local goal (dwa: the final goal)
+    reach_radius_m: float  # a rollout that comes this near the target has reached it
+    next_target: np.ndarray | None  # the key node after the target; None when the target is the goal
+    v_max_mps: float
+    path: GlobalPath | None = None
+    xi: float = 1.0  # the adaptive speed weight of this step (29)
+
+
+class Critic:
+    name = "critic"
+
+    def __init__(self, weight: float, resolution: float):
+        self.weight = float(weight)
+        self.resolution = float(resolution)  # a raw spread this wide counts as the full [0, 1]
+
+    def weight_in(self, ctx: Context) -> float:
+        return self.weight
+
+    def score(self, cand: Candidates, ctx: Context) -> np.ndarray:
+        raise NotImplementedError
+
+
+class HeadingCritic(Critic):
+    """Head of (25): the angle between the rollout's heading and the bearing to the target.
+
+    Taken at the rollout's end, or, for a rollout that reaches the target (within reach_radius_m),
+    at the pose where it reaches it and toward the next key node (Sec. 6: the heading on reaching
+    G_i is the heading to start toward G_(i+1)); a rollout reaching the final goal costs 0.
+    """
+
+    name = "heading"
+
+    def score(self, cand: Candidates, ctx: Context) -> np.ndarray:
+        xy, theta = cand.poses[..., :2], cand.poses[..., 2]
+        n, last = xy.shape[0], xy.shape[1] - 1
+        hit = np.hypot(*(xy - ctx.target).transpose(2, 0, 1)) <= ctx.reach_radius_m
+        reached = hit.any(axis=1)
+        at = np.where(reached, np.argmax(hit, axis=1), last)
+        rows = np.arange(n)
+        p, th = xy[rows, at], theta[rows, at]
+        aim = np.broadcast_to(ctx.target, p.shape).copy()
+        if ctx.next_target is not None:
+            aim[reached] = ctx.next_target
+        err = np.abs(_wrap(np.arctan2(aim[:, 1] - p[:, 1], aim[:, 0] - p[:, 0]) - th))
+        if ctx.next_target is None:
+            err[reached] = 0.0
+        return err
+
+
+class ClearanceCritic(Critic):
+    """Obs of (25) as a cost: how far the least clearance falls short of `cap_m`."""
+
+    name = "clearance"
+
+    def __init__(self, weight: float, resolution: float, cap_m: float):
+        super().__init__(weight, resolution)
+        self.cap_m = cap_m
+
+    def score(self, cand: Candidates, ctx: Context) -> np.ndarray:
+        return self.cap_m - np.minimum(cand.clearance, self.cap_m)
+
+
+class SpeedCritic(Critic):
+    """Vel of (25) as a cost: vmax − v."""
+
+    name = "speed"
+
+    def score(self, cand: Candidates, ctx: Context) -> np.ndarray:
+        return ctx.v_max_mps - cand.v
+
+
+class AdaptiveSpeedCritic(SpeedCritic):
+    """Vel with the adaptive weight ξ of (29) in place of the fixed speed weight (Sec. 5.1)."""
+
+    name = "adaptive_speed"
+
+    def weight_in(self, ctx: Context) -> float:
+        return ctx.xi
+
+
+class PathOffsetCritic(Critic):
+    """Mis of (30)-(32): the least distance from the rollout's predicted (end) position to the
+    global path's nodes, the path being resampled densely so that its nodes stand for the polyline."""
+
+    name = "path_offset"
+
+    def score(self, cand: Candidates, ctx: Context) -> np.ndarray:
+        if ctx.path is None:
+            return np.zeros(cand.v.shape[0])
+        return ctx.path.distance(cand.poses[:, -1, :2])
+
+
+def normalise(raw: np.ndarray, mask: np.ndarray, resolution: float) -> np.ndarray:
+    """Min-max over the admissible candidates, the span floored at `resolution`."""
+    sel = raw[mask]
+    if sel.size == 0:
+        return np.zeros_like(raw)
+    lo, hi = float(sel.min()), float(sel.max())
+    return np.clip((raw - lo) / max(hi - lo, resolution), 0.0, None)
+
+
+def _wrap(a: np.ndarray) -> np.ndarray:
+    return np.arctan2(np.sin(a), np.cos(a))

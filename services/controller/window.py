@@ -1,0 +1,169 @@
+"""The dynamic window and the rollouts of DWA (Sec. 4, formulas 21 to 24), all candidates at once.
+
+Rollouts are made in the robot frame (start at the origin, heading 0), where the lidar points
+already are, so the distance field needs no transform; `to_world` moves them onto the pose.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import ndimage
+
+from sim2d.model import RobotLimits
+
+
+@dataclass(frozen=True)
+class Window:
+    """The velocity box Vm ∩ Vd: [v_lo, v_hi] x [w_lo, w_hi]."""
+
+    v_lo: float
+    v_hi: float
+    w_lo: float
+    w_hi: float
+
+
+def velocity_limits(lim: RobotLimits) -> Window:
+    """Vm of (22): the base's own speed range."""
+    return Window(lim.min_speed_mps, lim.max_speed_mps, -lim.max_yaw_rate_rps, lim.max_yaw_rate_rps)
+
+
+def dynamic_window(v: float, w: float, lim: RobotLimits, dt: float) -> Window:
+    """Vd of (23) intersected with Vm of (22).
+
+    Speeding up uses the acceleration (va, ωa), slowing down the braking limits (vb, ωb). A yaw rate
+    toward zero is a deceleration, so the side of the window nearer zero uses ωb.
+    """
+    vm = velocity_limits(lim)
+    v_lo, v_hi = v - lim.max_decel_mps2 * dt, v + lim.max_accel_mps2 * dt
+    if w >= 0:
+        w_lo, w_hi = w - lim.max_yaw_decel_rps2 * dt, w + lim.max_yaw_accel_rps2 * dt
+    else:
+        w_lo, w_hi = w - lim.max_yaw_accel_rps2 * dt, w + lim.max_yaw_decel_rps2 * dt
+    v_lo, v_hi = _clip_range(v_lo, v_hi, vm.v_lo, vm.v_hi)
+    w_lo, w_hi = _clip_range(w_lo, w_hi, vm.w_lo, vm.w_hi)
+    return Window(v_lo, v_hi, w_lo, w_hi)
+
+
+def _clip_range(lo: float, hi: float, bound_lo: float, bound_hi: float) -> tuple[float, float]:
+    # A measured velocity outside Vm (odometry noise) still yields a non-empty window.
+    lo, hi = max(lo, bound_lo), min(hi, bound_hi)
+    if lo > hi:
+        lo = hi = min(max(lo, bound_lo), bound_hi)
+    return lo, hi
+
+
+def sample(win: Window, nv: int, nw: int) -> tuple[np.ndarray, np.ndarray]:
+    """nv x nw velocity pairs spread over the window, flattened (v-major). ω = 0 and v = 0 are
+    put in exactly when the window holds them, so that driving straight and stopping are options."""
+    vs = np.linspace(win.v_lo, win.v_hi, nv)
+    ws = np.linspace(win.w_lo, win.w_hi, nw)
+    for arr, lo, hi in ((vs, win.v_lo, win.v_hi), (ws, win.w_lo, win.w_hi)):
+        if lo <= 0.0 <= hi:
+            arr[np.argmin(np.abs(arr))] = 0.0
+    v, w = np.meshgrid(vs, ws, indexing="ij")
+    return v.ravel(), w.ravel()
+
+
+def rollout(v: np.ndarray, w: np.ndarray, dt: float, steps: int) -> np.ndarray:
+    """Poses (N, steps + 1, 3) in the robot frame under constant (v, ω), formula (21) with vy = 0:
+    x += v·cos θ·Δt, y += v·sin θ·Δt, θ += ω·Δt (the heading of the step's start, as printed)."""
+    n = v.shape[0]
+    theta = w[:, None] * (np.arange(steps + 1) * dt)[None, :]
+    step = v[:, None] * dt
+    poses = np.empty((n, steps + 1, 3))
+    poses[:, 0, :2] = 0.0
+    np.cumsum(step * np.cos(theta[:, :-1]), axis=1, out=poses[:, 1:, 0])
+    np.cumsum(step * np.sin(theta[:, :-1]), axis=1, out=poses[:, 1:, 1])
+    poses[:, :, 2] = theta
+    return poses
+
+
+def brake_command(v: float, w: float, lim: RobotLimits, dt: float) -> tuple[float, float]:
+    """One period of full braking: v → max(0, v − vb·Δt), |ω| → max(0, |ω| − ωb·Δt)."""
+    v_next = max(0.0, v - lim.max_decel_mps2 * dt) if v >= 0 else min(0.0, v + lim.max_decel_mps2 * dt)
+    w_next = np.sign(w) * max(0.0, abs(w) - lim.max_yaw_decel_rps2 * dt)
+    return float(v_next), float(w_next)
+
+
+def brake_rollout(v: float, w: float, lim: RobotLimits, dt: float, steps: int) -> np.ndarray:
+    """Poses (steps + 1, 3) in the robot frame while braking at the limits from (v, ω)."""
+    poses = np.zeros((steps + 1, 3))
+    for k in range(steps):
+        v, w = brake_command(v, w, lim, dt)
+        x, y, th = poses[k]
+        poses[k + 1] = (x + v * np.cos(th) * dt, y + v * np.sin(th) * dt, th + w * dt)
+    return poses
+
+
+def to_world(poses: np.ndarray, pose: tuple[float, float, float]) -> np.ndarray:
+    """Robot-frame poses (..., 3) onto the world pose (x, y, θ)."""
+    x0, y0, th0 = pose
+    c, s = np.cos(th0), np.sin(th0)
+    out = np.empty_like(poses)
+    out[..., 0] = x0 + c * poses[..., 0] - s * poses[..., 1]
+    out[..., 1] = y0 + s * poses[..., 0] + c * poses[..., 1]
+    out[..., 2] = np.arctan2(np.sin(th0 + poses[..., 2]), np.cos(th0 + poses[..., 2]))
+    return out
+
+
+def point_clearance(query: np.ndarray, points: np.ndarray, reach_m: float, res_m: float) -> np.ndarray:
+    """Distance (same shape as query[..., 0]) from each query point to the nearest of `points`,
+    both (.., 2) in one frame; np.inf where no point lies within about `reach_m`.
+
+    A local distance field instead of N x T x P distances: the points are rasterised into a grid
+    over the query's bounding box padded by reach_m, an exact Euclidean distance transform finds
+    the nearest occupied cell of every cell, and the distance is then taken to the actual lidar
+    point in that cell. The answer is the distance to a real point (never below the truth); it
+    exceeds the truth only when two points are within a cell or two of a tie, by at most
+    2·√2·res_m and in practice by millimetres; the safety margin covers it.
+    """
+    flat = query.reshape(-1, 2)
+    out = np.full(flat.shape[0], np.inf)
+    if points.shape[0] == 0 or flat.shape[0] == 0:
+        return out.reshape(query.shape[:-1])
+    lo = flat.min(axis=0) - reach_m
+    hi = flat.max(axis=0) + reach_m
+    keep = np.all((points >= lo) & (points <= hi), axis=1)
+    pts = points[keep]
+    if pts.shape[0] == 0:
+        return out.reshape(query.shape[:-1])
+    shape = np.ceil((hi - lo) / res_m).astype(int) + 1
+    cells = np.floor((pts - lo) / res_m).astype(int)
+    owner = np.full(tuple(shape), -1, dtype=np.int64)
+    owner[cells[:, 0], cells[:, 1]] = np.arange(pts.shape[0])
+    _, nearest = ndimage.distance_transform_edt(owner < 0, return_indices=True)
+    q = np.floor((flat - lo) / res_m).astype(int)
+    ix, iy = nearest[0][q[:, 0], q[:, 1]], nearest[1][q[:, 0], q[:, 1]]
+    d = np.hypot(*(flat - pts[owner[ix, iy]]).T)
+    out = np.where(d <= reach_m, d, np.inf)
+    return out.reshape(query.shape[:-1])
+
+
+def free_length(clearance: np.ndarray, v: np.ndarray, dt: float, margin_m: float) -> np.ndarray:
+    """Arc length (N,) a rollout runs before its first contact, +inf when it has none in the horizon.
+
+    clearance (N, T + 1) is the surface clearance per pose. A pose is a contact when it is within
+    margin_m and nearer than the current pose, so that a robot already inside the margin may still
+    turn in place or move away. The free length stops at the last pose before the contact.
+    """
+    later = clearance[:, 1:]
+    hit = (later <= margin_m) & (later < clearance[:, :1] - 1e-9)
+    first = np.argmax(hit, axis=1)
+    return np.where(hit.any(axis=1), np.abs(v) * dt * first, np.inf)
+
+
+def admissible(v: np.ndarray, w: np.ndarray, free_m: np.ndarray, lim: RobotLimits) -> np.ndarray:
+    """Va of (24): v ≤ sqrt(2·Dis·vb) and |ω| ≤ sqrt(2·Dis_θ·ωb).
+
+    Dis is read as in Fox, Burgard and Thrun's DWA: the distance along the trajectory to the
+    nearest obstacle on it (free_length), so the robot can brake to a halt before it. The angular
+    condition takes Dis_θ = |ω|·Dis/v, the turn made along that distance; a rotation in place
+    cannot bring a disc nearer anything and is not bound by it.
+    """
+    d = np.maximum(free_m, 0.0)
+    ok_v = v <= np.sqrt(2.0 * d * lim.max_decel_mps2) + 1e-12
+    with np.errstate(divide="ignore", invalid="ignore"):
+        d_theta = np.where(v > 0, np.abs(w) * d / np.where(v > 0, v, 1.0), np.inf)
+        ok_w = (np.abs(w) <= np.sqrt(2.0 * d_theta * lim.max_yaw_decel_rps2) + 1e-12) | (v <= 0.0) | (w == 0.0)
+    return ok_v & ok_w
