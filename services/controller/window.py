@@ -103,7 +103,7 @@ def to_world(poses: np.ndarray, pose: tuple[float, float, float]) -> np.ndarray:
     out = np.empty_like(poses)
     out[..., 0] = x0 + c * poses[..., 0] - s * poses[..., 1]
     out[..., 1] = y0 + s * poses[..., 0] + c * poses[..., 1]
-    out[..., 2] = np.arctan2(np.sin(th0 + poses[..., 2]), np.cos(th0 + poses[..., 2]))
+    out[..., 2] = np.mod(th0 + poses[..., 2] + np.pi, 2.0 * np.pi) - np.pi
     return out
 
 
@@ -119,25 +119,25 @@ def point_clearance(query: np.ndarray, points: np.ndarray, reach_m: float, res_m
     2·√2·res_m and in practice by millimetres; the safety margin covers it.
     """
     flat = query.reshape(-1, 2)
-    out = np.full(flat.shape[0], np.inf)
     if points.shape[0] == 0 or flat.shape[0] == 0:
-        return out.reshape(query.shape[:-1])
+        return np.full(query.shape[:-1], np.inf)
     lo = flat.min(axis=0) - reach_m
     hi = flat.max(axis=0) + reach_m
-    keep = np.all((points >= lo) & (points <= hi), axis=1)
+    keep = (points[:, 0] >= lo[0]) & (points[:, 0] <= hi[0]) & (points[:, 1] >= lo[1]) & (points[:, 1] <= hi[1])
     pts = points[keep]
     if pts.shape[0] == 0:
-        return out.reshape(query.shape[:-1])
-    shape = np.ceil((hi - lo) / res_m).astype(int) + 1
-    cells = np.floor((pts - lo) / res_m).astype(int)
-    owner = np.full(tuple(shape), -1, dtype=np.int64)
-    owner[cells[:, 0], cells[:, 1]] = np.arange(pts.shape[0])
-    _, nearest = ndimage.distance_transform_edt(owner < 0, return_indices=True)
-    q = np.floor((flat - lo) / res_m).astype(int)
-    ix, iy = nearest[0][q[:, 0], q[:, 1]], nearest[1][q[:, 0], q[:, 1]]
-    d = np.hypot(*(flat - pts[owner[ix, iy]]).T)
-    out = np.where(d <= reach_m, d, np.inf)
-    return out.reshape(query.shape[:-1])
+        return np.full(query.shape[:-1], np.inf)
+    nx, ny = (np.ceil((hi - lo) / res_m).astype(int) + 1).tolist()
+    cells = ((pts - lo) / res_m).astype(int)  # non-negative, so truncation is floor
+    owner = np.full(nx * ny, -1, dtype=np.intp)
+    owner[cells[:, 0] * ny + cells[:, 1]] = np.arange(pts.shape[0])
+    _, nearest = ndimage.distance_transform_edt((owner < 0).reshape(nx, ny), return_indices=True)
+    nearest_owner = owner[(nearest[0] * ny + nearest[1]).ravel()]  # the point in each cell's nearest cell
+    q = ((flat - lo) / res_m).astype(int)
+    hit = pts[nearest_owner[q[:, 0] * ny + q[:, 1]]]
+    d = np.hypot(flat[:, 0] - hit[:, 0], flat[:, 1] - hit[:, 1])
+    d[d > reach_m] = np.inf
+    return d.reshape(query.shape[:-1])
 
 
 def free_length(clearance: np.ndarray, v: np.ndarray, dt: float, margin_m: float) -> np.ndarray:
