@@ -195,3 +195,15 @@ def test_wolfnav_scenarios_json():
     assert [(r["name"], r["description"]) for r in rows] == list_scenarios()
     assert [r["name"] for r in rows if r["default"]] == ["paper-s2"]
     assert all(Path(r["path"]).is_file() for r in rows)
+
+
+def test_the_json_schema_names_the_keys_the_loader_takes():
+    from sim2d import scenario as loader
+
+    schema = json.loads((REPO / "schemas" / "scenario.schema.json").read_text())
+    props = schema["properties"]
+    assert set(props) == loader._TOP_KEYS
+    assert set(props["robot"]["properties"]) == loader._ROBOT_KEYS
+    assert set(props["lidar"]["properties"]) == set(loader._LIDAR_KEYS)
+    assert set(schema["$defs"]["obstacle"]["properties"]) == loader._OBSTACLE_KEYS
+    assert set(props["world"]["properties"]) == {"bounds"}
