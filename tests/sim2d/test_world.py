@@ -103,3 +103,15 @@ def test_set_command_ignores_non_finite(scenario_factory):
     assert sim.base.ignored_commands == 1
     sim.advance(1.0)
     assert sim.pose == (0.0, 0.0, 0.0)
+
+
+@pytest.mark.parametrize("velocity", [None, (0.0, 0.0)])
+def test_contact_with_a_turned_box_begins_where_its_corner_is(scenario_factory, velocity):
+    # A unit square at (2, 0) turned 45° (static, or kinematic standing still): its corner at
+    # x = 2 - √½ meets the robot's front (x + 0.2) after 2 - √½ - 0.2 m at 1 m/s.
+    sc = scenario_factory(obstacles=[dict(kind="box", center=(2.0, 0.0), size=(1.0, 1.0), angle_rad=math.pi / 4,
+                                          velocity=velocity)], heading=0.0, limits=FAST)
+    sim = Sim(sc)
+    drive(sim, [(1.0, 0.0, 200)])
+    assert [c.other for c in sim.collisions] == [0]
+    assert sim.collisions[0].t == pytest.approx(2.0 - math.sqrt(0.5) - 0.2, abs=2 * STEP_S)
