@@ -154,8 +154,9 @@ class Controller:
         ret = density.returns_from_scan(inp.scan.ranges, inp.scan.angle_min, inp.scan.angle_increment,
                                         inp.scan.range_min, inp.scan.range_max)
         reach_m = cfg.clearance_cap_m + cfg.robot_radius_m
-        clearance = window.point_clearance(local[..., :2], ret.points, reach_m, cfg.grid_resolution_m) \
-            - cfg.robot_radius_m
+        refine_m = cfg.inflation_m + 3.0 * cfg.grid_resolution_m  # exact enough where contact is decided
+        clearance = window.point_clearance(local[..., :2], ret.points, reach_m, cfg.grid_resolution_m,
+                                           refine_m) - cfg.robot_radius_m
         free = window.free_length(clearance, v, dt, cfg.safety_margin_m)
         ok = np.isinf(free) & window.admissible(v, w, free, lim)  # no contact in the horizon, and (24)
 
@@ -232,7 +233,7 @@ class Controller:
     def _targets(self, goal) -> tuple[tuple[float, float], tuple[float, float] | None, float]:
         """The local goal, the key node after it (None when it is the goal) and its reach radius."""
         if self._goals is None or self._goals.next_goal is None:
-            return goal, None, self.config.goal_tolerance_m
+            return goal, None, 0.5 * self.config.goal_tolerance_m  # aim inside the tolerance
         return tuple(self._goals.goal), tuple(self._goals.next_goal), self.config.local_goal_radius_m
 
     def _remaining(self, inp: Input, goal) -> float:
@@ -286,7 +287,7 @@ def make_controller(name: str, config: ControllerConfig | None = None) -> Contro
     (Sec. 5-6: key nodes as local goals, ξ of (29) and Mis of (30)-(32), cost (33))."""
     cfg = config or ControllerConfig()
     heading = cr.HeadingCritic(cfg.heading_weight, resolution=0.3)  # rad
-    clearance = cr.ClearanceCritic(cfg.clearance_weight, resolution=0.2, cap_m=cfg.clearance_cap_m)  # m
+    clearance = cr.ClearanceCritic(cfg.clearance_weight, resolution=cfg.clearance_cap_m, cap_m=cfg.clearance_cap_m)
     if name == "dwa":
         return Controller(name, cfg, [heading, clearance, cr.SpeedCritic(cfg.speed_weight, resolution=0.05)],
                           follows_path=False)

@@ -27,6 +27,7 @@ class Candidates:
     poses: np.ndarray  # (N, T + 1, 3) x, y, θ; index 0 is the current pose
     clearance: np.ndarray  # (N,) least surface clearance along the rollout, m (+inf: nothing near)
     admissible: np.ndarray  # (N,) bool: (24) and no contact within the horizon
+    at: np.ndarray | None = None  # (N,) pose index where Head and Mis are taken (evaluation_index)
     scores: dict[str, np.ndarray] = field(default_factory=dict)  # weighted, normalised, per critic
     total: np.ndarray | None = None  # (N,) summed cost, +inf where not admissible
 
@@ -58,23 +59,19 @@ class Critic:
 
 
 class HeadingCritic(Critic):
-    """Head of (25): the angle between the rollout's heading and the bearing to the target.
-
-    Taken at the rollout's end, or, for a rollout that reaches the target (within reach_radius_m),
-    at the pose where it reaches it and toward the next key node (Sec. 6: the heading on reaching
-    G_i is the heading to start toward G_(i+1)); a rollout reaching the final goal costs 0.
+    """Head of (25): the angle between the rollout's heading and the bearing to the target,
+    taken at the evaluation pose; toward the next key node for a rollout that reaches the target
+    (Sec. 6: the heading on reaching G_i is the heading to start toward G_(i+1)); a rollout that
+    reaches the final goal costs 0.
     """
 
     name = "heading"
 
     def score(self, cand: Candidates, ctx: Context) -> np.ndarray:
-        xy, theta = cand.poses[..., :2], cand.poses[..., 2]
-        n, last = xy.shape[0], xy.shape[1] - 1
-        hit = np.hypot(*(xy - ctx.target).transpose(2, 0, 1)) <= ctx.reach_radius_m
-        reached = hit.any(axis=1)
-        at = np.where(reached, np.argmax(hit, axis=1), last)
-        rows = np.arange(n)
-        p, th = xy[rows, at], theta[rows, at]
+        at = evaluation_index(cand, ctx)
+        reached = at < cand.poses.shape[1] - 1
+        rows = np.arange(at.shape[0])
+        p, th = cand.poses[rows, at, :2], cand.poses[rows, at, 2]
         aim = np.broadcast_to(ctx.target, p.shape).copy()
         if ctx.next_target is not None:
             aim[reached] = ctx.next_target
@@ -116,15 +113,29 @@ class AdaptiveSpeedCritic(SpeedCritic):
 
 
 class PathOffsetCritic(Critic):
-    """Mis of (30)-(32): the least distance from the rollout's predicted (end) position to the
-    global path's nodes, the path being resampled densely so that its nodes stand for the polyline."""
+    """Mis of (30)-(32): the least distance from the rollout's predicted position (its evaluation
+    pose) to the global path's nodes, the path being resampled densely so that its nodes stand for
+    the polyline."""
 
     name = "path_offset"
 
     def score(self, cand: Candidates, ctx: Context) -> np.ndarray:
         if ctx.path is None:
             return np.zeros(cand.v.shape[0])
-        return ctx.path.distance(cand.poses[:, -1, :2])
+        at = evaluation_index(cand, ctx)
+        return ctx.path.distance(cand.poses[np.arange(at.shape[0]), at, :2])
+
+
+def evaluation_index(cand: Candidates, ctx: Context) -> np.ndarray:
+    """The pose where a rollout is judged: the first within reach_radius_m of the target, else
+    the last. A rollout that runs on past a key node is not blamed for where it would be after it
+    (the controller will have switched to the next node by then). Computed once per step."""
+    if cand.at is None:
+        xy = cand.poses[..., :2]
+        hit = np.hypot(xy[..., 0] - ctx.target[0], xy[..., 1] - ctx.target[1]) <= ctx.reach_radius_m
+        hit[:, -1] = True
+        cand.at = np.argmax(hit, axis=1)
+    return cand.at
 
 
 def normalise(raw: np.ndarray, mask: np.ndarray, resolution: float) -> np.ndarray:

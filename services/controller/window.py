@@ -107,16 +107,18 @@ def to_world(poses: np.ndarray, pose: tuple[float, float, float]) -> np.ndarray:
     return out
 
 
-def point_clearance(query: np.ndarray, points: np.ndarray, reach_m: float, res_m: float) -> np.ndarray:
+def point_clearance(query: np.ndarray, points: np.ndarray, reach_m: float, res_m: float,
+                    refine_below_m: float = 0.0) -> np.ndarray:
     """Distance (same shape as query[..., 0]) from each query point to the nearest of `points`,
-    both (.., 2) in one frame; np.inf where no point lies within about `reach_m`.
+    both (.., 2) in one frame; np.inf where no point lies within `reach_m`.
 
     A local distance field instead of N x T x P distances: the points are rasterised into a grid
     over the query's bounding box padded by reach_m, an exact Euclidean distance transform finds
-    the nearest occupied cell of every cell, and the distance is then taken to the actual lidar
-    point in that cell. The answer is the distance to a real point (never below the truth); it
-    exceeds the truth only when two points are within a cell or two of a tie, by at most
-    2·√2·res_m and in practice by millimetres; the safety margin covers it.
+    each cell's nearest occupied cell, and the distance is taken to the actual lidar point kept in
+    that cell. The answer is always the distance to a real point, so never below the truth; it
+    can exceed it (by up to 2·√2·res_m) near ties between cells. Queries nearer than
+    refine_below_m are refined over the points of the 3 x 3 neighbouring cells' nearest cells,
+    which brings the excess to about res_m / 2 (tested), inside the safety margin.
     """
     flat = query.reshape(-1, 2)
     if points.shape[0] == 0 or flat.shape[0] == 0:
@@ -127,15 +129,27 @@ def point_clearance(query: np.ndarray, points: np.ndarray, reach_m: float, res_m
     pts = points[keep]
     if pts.shape[0] == 0:
         return np.full(query.shape[:-1], np.inf)
-    nx, ny = (np.ceil((hi - lo) / res_m).astype(int) + 1).tolist()
-    cells = ((pts - lo) / res_m).astype(int)  # non-negative, so truncation is floor
+    # One ring of empty cells round the grid lets the 3 x 3 refinement index without bounds checks.
+    nx, ny = (np.ceil((hi - lo) / res_m).astype(int) + 3).tolist()
+    origin = lo - res_m
+    cells = ((pts - origin) / res_m).astype(int)  # non-negative, so truncation is floor
     owner = np.full(nx * ny, -1, dtype=np.intp)
     owner[cells[:, 0] * ny + cells[:, 1]] = np.arange(pts.shape[0])
     _, nearest = ndimage.distance_transform_edt((owner < 0).reshape(nx, ny), return_indices=True)
-    nearest_owner = owner[(nearest[0] * ny + nearest[1]).ravel()]  # the point in each cell's nearest cell
-    q = ((flat - lo) / res_m).astype(int)
-    hit = pts[nearest_owner[q[:, 0] * ny + q[:, 1]]]
-    d = np.hypot(flat[:, 0] - hit[:, 0], flat[:, 1] - hit[:, 1])
+    nearest_owner = owner[(nearest[0] * ny + nearest[1]).ravel()]  # the point kept in each cell's nearest cell
+    q = ((flat - origin) / res_m).astype(int)
+    lin = q[:, 0] * ny + q[:, 1]
+    px, py = pts[:, 0], pts[:, 1]
+    hit = nearest_owner[lin]
+    d = np.hypot(flat[:, 0] - px[hit], flat[:, 1] - py[hit])
+    close = np.flatnonzero(d < refine_below_m)
+    if close.size:
+        fx, fy, lc = flat[close, 0], flat[close, 1], lin[close]
+        best = d[close] ** 2
+        for off in (-ny - 1, -ny, -ny + 1, -1, 1, ny - 1, ny, ny + 1):
+            h = nearest_owner[lc + off]
+            best = np.minimum(best, (fx - px[h]) ** 2 + (fy - py[h]) ** 2)
+        d[close] = np.sqrt(best)
     d[d > reach_m] = np.inf
     return d.reshape(query.shape[:-1])
 

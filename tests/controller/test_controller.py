@@ -1,0 +1,222 @@
+"""Values of the controller core on tiny analytic worlds (no simulator, no clock)."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from _ctrlworld import World, simulate
+from services.controller import ControllerConfig, Input, Status, make_controller
+from services.controller import density, window
+from services.controller.fusion import GlobalPath, LocalGoals, goal_reached, resample
+from sim2d.model import RobotLimits
+
+LIM = RobotLimits()
+R = 0.2
+
+
+def step_once(name, world, pose, vel, goal, path=None, t=0.0, config=None):
+    ctrl = make_controller(name, config)
+    return ctrl.step(Input(t, pose, vel, world.scan(pose, t), goal, path))
+
+
+# -- DWA pieces (Sec. 4) ------------------------------------------------------------------------
+
+def test_dynamic_window_uses_acceleration_and_braking():
+    win = window.dynamic_window(1.0, 0.0, LIM, 0.1)
+    assert win.v_lo == pytest.approx(1.0 - 0.04) and win.v_hi == pytest.approx(1.0 + 0.02)
+    win = window.dynamic_window(1.49, 0.5, LIM, 0.1)  # clipped by (22)
+    assert win.v_hi == pytest.approx(1.5) and win.w_hi == pytest.approx(math.radians(30))
+    assert win.w_lo == pytest.approx(0.5 - math.radians(80) * 0.1)
+
+
+def test_rollout_follows_formula_21():
+    poses = window.rollout(np.array([1.0]), np.array([0.5]), 0.1, 30)
+    assert poses.shape == (1, 31, 3)
+    x, y, th = 0.0, 0.0, 0.0
+    for _ in range(30):
+        x, y, th = x + math.cos(th) * 0.1, y + math.sin(th) * 0.1, th + 0.05
+    assert poses[0, -1] == pytest.approx([x, y, th])
+
+
+def test_braking_admissibility_formula_24():
+    v = np.array([0.5, 1.0, 0.0])
+    w = np.array([0.0, 0.0, 0.5])
+    free = np.array([0.5, 1.0, 0.0])  # 0.5 m free: v <= sqrt(2·0.5·0.4) = 0.632
+    assert window.admissible(v, w, free, LIM).tolist() == [True, False, True]
+
+
+def test_distance_field_matches_brute_force():
+    rng = np.random.default_rng(1)
+    pts = rng.uniform(-3, 3, (300, 2))
+    q = rng.uniform(-2, 2, (500, 2))
+    exact = np.min(np.linalg.norm(q[:, None] - pts[None], axis=2), axis=1)
+    got = window.point_clearance(q, pts, reach_m=1.5, res_m=0.05, refine_below_m=0.4)
+    near = exact < 1.2
+    assert np.all(got[near] >= exact[near] - 1e-12)  # always a real point's distance
+    assert np.max(got[near] - exact[near]) < 0.15  # coarse bound 2·√2·res
+    close = exact < 0.25
+    assert np.max(got[close] - exact[close]) < 0.03  # refined where contact is decided
+
+
+def test_candidate_count_and_rollout_steps():
+    out = step_once("dwa", World(), (0, 0, 0), (0.5, 0), (5, 0))
+    assert out.candidates.v.size >= 400 and out.candidates.poses.shape[1] - 1 >= 30
+
+
+# -- safety ------------------------------------------------------------------------------------
+
+def test_never_picks_a_colliding_trajectory():
+    world = World(discs=[(1.5, 0.0, 0.4), (1.2, 0.9, 0.3), (1.4, -0.9, 0.3), (3.0, 0.3, 0.5)])
+    rng = np.random.default_rng(3)
+    for _ in range(30):
+        vel = (float(rng.uniform(0, 1.0)), float(rng.uniform(-0.4, 0.4)))
+        out = step_once("dwa", world, (0.0, 0.0, float(rng.uniform(-0.6, 0.6))), vel, (5.0, 0.0))
+        if out.status == Status.OK:
+            assert world.clearance(out.trajectory[:, :2], R).min() > 0.0
+            ok = out.candidates.admissible
+            chosen = out.candidates.poses[ok]
+            assert world.clearance(chosen[..., :2], R).min() > 0.0  # every admissible one, not just the winner
+
+
+def test_stops_before_a_wall_it_cannot_turn_away_from():
+    world = World(walls=[((3.0, -20.0), (3.0, 20.0))])
+    ctrl = make_controller("dwa")
+    poses, outs = simulate(ctrl, world, (0.0, 0.0, 0.0), (10.0, 0.0), seconds=12.0, vel=(1.2, 0.0))
+    assert world.clearance(poses[:, :2], R).min() > ctrl.config.safety_margin_m - 0.03
+    assert outs[-1].v < 0.1 and poses[-1, 0] < 3.0 - R
+
+
+def test_no_admissible_brakes_at_the_limits():
+    # Boxed in at speed: everything ahead is blocked within the horizon.
+    world = World(discs=[(0.75, 0.0, 0.3)], walls=[((0.9, -5), (0.9, 5))])
+    out = step_once("dwa", world, (0.0, 0.0, 0.0), (1.0, 0.3), (5.0, 0.0))
+    assert out.status == Status.NO_ADMISSIBLE
+    assert out.v == pytest.approx(1.0 - 0.4 * 0.1) and out.w == pytest.approx(0.3 - math.radians(80) * 0.1)
+    assert "admissible" in out.reason
+
+
+def test_passes_a_gap_of_one_and_a_half_diameters():
+    gap = 1.5 * 2 * R
+    half = gap / 2
+    world = World(walls=[((2.0, half), (2.0, 5.0)), ((2.0, -half), (2.0, -5.0))])
+    ctrl = make_controller("dwa")
+    poses, outs = simulate(ctrl, world, (0.0, 0.0, 0.0), (4.0, 0.0), seconds=40.0)
+    assert outs[-1].status == Status.GOAL_REACHED
+    assert world.clearance(poses[:, :2], R).min() > 0.0
+
+
+# -- IDWA (Sec. 5) -----------------------------------------------------------------------------
+
+def test_gap_formula_26():
+    assert density.gap(np.array([3.0]), np.array([4.0]), np.array([0.0]), np.array([math.pi / 2]))[0] == pytest.approx(5.0)
+
+
+def test_xi_falls_near_dense_obstacles_and_is_max_in_the_open():
+    cfg = ControllerConfig()
+    open_out = step_once("idwa", World(), (0, 0, 0), (0.5, 0), (8, 0), [(0, 0), (8, 0)])
+    assert open_out.xi == pytest.approx(cfg.speed_weight)
+    clutter = World(discs=[(1.0, 0.5, 0.15), (1.0, -0.2, 0.15), (1.2, 1.1, 0.15), (1.1, -0.9, 0.15)])
+    near = step_once("idwa", clutter, (0, 0, 0), (0.5, 0), (8, 0), [(0, 0), (8, 0)])
+    far = step_once("idwa", clutter, (-1.0, 0, 0), (0.5, 0), (8, 0), [(-1, 0), (8, 0)])
+    assert cfg.xi_min <= near.xi < far.xi < cfg.speed_weight
+
+
+def test_adaptive_weight_formula_29():
+    assert density.adaptive_weight(2.0, 2.0, 0.1, 1.0) == pytest.approx(1.0)
+    assert density.adaptive_weight(0.0, 2.0, 0.1, 1.0) == pytest.approx(0.1)
+    assert density.adaptive_weight(1.0, 2.0, 0.1, 1.0) == pytest.approx(0.1 + 0.9 * math.sin(math.pi / 4))
+    assert density.adaptive_weight(math.inf, 2.0, 0.1, 1.0) == 1.0
+
+
+def test_offset_term_pulls_toward_the_path():
+    # Robot 0.6 m left of a straight path, heading along it; the goal ahead far away.
+    path = [(0.0, 0.0), (20.0, 0.0)]
+    pose, vel = (0.5, 0.6, 0.0), (0.5, 0.0)
+    with_mis = step_once("idwa", World(), pose, vel, None, path)
+    without = step_once("idwa", World(), pose, vel, None, path, config=ControllerConfig(path_offset=False))
+    assert "path_offset" in with_mis.critics and "path_offset" not in without.critics
+    a, _ = simulate(make_controller("idwa"), World(), pose, None, path, seconds=10.0, vel=vel)
+    b, _ = simulate(make_controller("idwa", ControllerConfig(path_offset=False)), World(), pose, None, path,
+                    seconds=10.0, vel=vel)
+    assert abs(a[-1, 1]) < abs(b[-1, 1]) - 0.02  # nearer the path y = 0
+
+
+def test_resampled_path_distance():
+    assert resample(np.array([[0.0, 0.0], [1.0, 0.0]]), 0.05).shape[0] == 21
+    gp = GlobalPath([(0, 0), (1, 0), (1, 1)], 0.05)
+    assert gp.distance(np.array([[0.5, 0.3], [1.2, 0.5]])) == pytest.approx([0.3, 0.2])
+
+
+# -- fusion (Sec. 6) ---------------------------------------------------------------------------
+
+def test_local_goal_switching_by_radius_and_by_passing():
+    goals = LocalGoals(GlobalPath([(0, 0), (2, 0), (2, 2), (4, 2)], 0.05), 0.5, 1.5)
+    assert goals.update((1.0, 0.0)) == 1
+    assert goals.update((1.6, 0.0)) == 2  # within 0.5 m of (2, 0)
+    goals2 = LocalGoals(GlobalPath([(0, 0), (2, 0), (2, 2)], 0.05), 0.5, 1.5)
+    assert goals2.update((2.8, 0.2)) == 2  # beyond (2, 0) along the segment, 0.82 m from it
+
+
+def test_carries_on_through_key_nodes_without_stopping():
+    path = [(0.0, 0.0), (2.0, 0.0), (4.0, 1.0), (6.0, 1.0)]
+    ctrl = make_controller("idwa")
+    poses, outs = simulate(ctrl, World(), (0.0, 0.0, 0.0), None, path, seconds=40.0)
+    assert outs[-1].status == Status.GOAL_REACHED
+    seen = [o.local_goal for o in outs]
+    i2 = seen.index((4.0, 1.0))
+    i3 = seen.index((6.0, 1.0))
+    assert min(o.v for o in outs[i2 - 3:i2 + 3]) > 0.3  # no stop at the switch
+    assert min(o.v for o in outs[i3 - 3:i3 + 3]) > 0.3
+    assert outs[-1].v == 0.0 and outs[-1].w == 0.0
+
+
+def test_goal_checker():
+    assert goal_reached((1.0, 1.2), (1.0, 1.0), 0.25) and not goal_reached((1.0, 1.3), (1.0, 1.0), 0.25)
+    out = step_once("dwa", World(), (1.0, 1.1, 0.0), (0.3, 0.1), (1.0, 1.0))
+    assert out.status == Status.GOAL_REACHED and out.v == 0.0 and out.w == 0.0
+
+
+def test_dwa_heads_for_the_goal_and_ignores_the_path():
+    a = step_once("dwa", World(), (0, 0, 0), (0.5, 0), (5, 5), [(0, 0), (5, -5), (5, 5)])
+    b = step_once("dwa", World(), (0, 0, 0), (0.5, 0), (5, 5), None)
+    assert (a.v, a.w) == (b.v, b.w) and a.w > 0
+
+
+# -- statuses, recovery, determinism -----------------------------------------------------------
+
+def test_no_plan_and_stale_input():
+    world = World()
+    assert step_once("idwa", world, (0, 0, 0), (0.5, 0), (5, 0), None).status == Status.NO_PLAN
+    assert step_once("dwa", world, (0, 0, 0), (0.5, 0), None, None).status == Status.NO_PLAN
+    ctrl = make_controller("dwa")
+    out = ctrl.step(Input(5.0, (0, 0, 0), (0.5, 0.0), world.scan((0, 0, 0), 3.0), (5, 0)))
+    assert out.status == Status.STALE_INPUT and out.v == pytest.approx(0.46)
+
+
+def test_stuck_triggers_rotation_and_replan_request():
+    # A cup the robot faces: the goal is straight behind its bottom.
+    world = World(walls=[((1.0, -1.0), (1.0, 1.0)), ((1.0, 1.0), (-0.6, 1.0)), ((1.0, -1.0), (-0.6, -1.0))])
+    ctrl = make_controller("dwa")
+    poses, outs = simulate(ctrl, world, (0.0, 0.0, 0.0), (4.0, 0.0), seconds=30.0)
+    statuses = [o.status for o in outs]
+    assert Status.RECOVERING in statuses
+    first = statuses.index(Status.RECOVERING)
+    assert outs[first].replan_requested and outs[first].v <= 0.04 + 1e-9
+    assert world.clearance(poses[:, :2], R).min() > 0.0
+
+
+def test_same_inputs_same_outputs():
+    world = World(discs=[(1.5, 0.2, 0.4), (2.5, -0.8, 0.3)])
+    a = step_once("idwa", world, (0, 0, 0.1), (0.6, 0.1), (5, 0), [(0, 0), (2, -1), (5, 0)], t=1.0)
+    b = step_once("idwa", world, (0, 0, 0.1), (0.6, 0.1), (5, 0), [(0, 0), (2, -1), (5, 0)], t=1.0)
+    assert (a.v, a.w, a.status) == (b.v, b.w, b.status)
+    assert np.array_equal(a.trajectory, b.trajectory) and a.critics == b.critics
+
+
+def test_make_controller_by_name():
+    with pytest.raises(ValueError):
+        make_controller("teb")
+    names = [c.name for c in make_controller("idwa", ControllerConfig(adaptive_speed=False)).critics]
+    assert names == ["heading", "clearance", "speed", "path_offset"]
