@@ -1,0 +1,188 @@
+"""Global path planning on an occupancy grid with a swarm optimizer (Sec. 7.1), Nav2-style.
+
+    result = create_plan(grid, start, goal, "gsgwo", seed=0)
+
+A path is W intermediate waypoints between start and goal; the optimizer (gsgwo, gwo or pso, see
+`PLANNERS`) searches the 2W coordinates inside the map's box for the least `PathCost`. The steps:
+
+1. checks, each with its reason: `no_map`, `start_occupied`, `goal_occupied` (outside the map or
+   closer than r_infl = robot radius + margin to an obstacle), `unreachable` (start and goal in
+   different connected components of the free inflated space; cheap, so a walled-in goal fails fast);
+2. the initial pack (`initial_pack`): bowed lines around the straight line start -> goal;
+3. the optimizer; if its best path is infeasible, up to `restarts` more runs with the same generator;
+   still infeasible: `no_feasible_path` (the best infeasible path is returned, for inspection);
+4. post-processing (`postprocess.shortcut`), reported apart in `post_waypoints`.
+
+The pure core: numpy in, dataclasses out; no bus, no files. Only `time_ms` reads the clock.
+"""
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+
+from services.mapgrid import Grid
+from services.planner import optimizers
+from services.planner.pathcost import PathCost, clearance_field, free_labels, polyline_length
+from services.planner.postprocess import shortcut
+
+REASONS = ("start_occupied", "goal_occupied", "no_map", "unreachable", "no_feasible_path")
+
+
+@dataclass(frozen=True)
+class PlannerConfig:
+    waypoints: int = 5  # W, intermediate path nodes (Sec. 7.1)
+    population: int = 20  # N (Sec. 7.1)
+    iterations: int = 100  # K (Sec. 7.1)
+    robot_radius_m: float = 0.2
+    margin_m: float = 0.1  # extra clearance on top of the radius: covers the grid's ~res/sqrt(2) error
+    restarts: int = 2  # extra optimizer runs when the first ends infeasible
+    bow_frac: float = 0.2  # initial pack: bow amplitude up to this x |goal - start| either side
+    jitter_frac: float = 0.05  # ... plus per-waypoint jitter up to this x |goal - start|
+    postprocess: bool = True  # shortcut the raw path into post_waypoints
+    relative: bool = True  # decision vector = waypoint offsets from the straight line (see create_plan)
+
+    @property
+    def inflation_m(self) -> float:
+        return self.robot_radius_m + self.margin_m
+
+
+@dataclass
+class PlanResult:
+    planner: str
+    seed: int
+    feasible: bool
+    reason: str  # "" when feasible, else one of REASONS
+    waypoints: np.ndarray  # (W+2, 2) the optimizer's path, start -> goal; (0, 2) when none was searched
+    length_m: float  # of `waypoints` (nan when none)
+    fitness: float  # the optimizer's cost of `waypoints` (= length_m when feasible)
+    time_ms: float  # wall time of the whole call, post-processing included
+    post_waypoints: np.ndarray  # after shortcutting (== waypoints when off or infeasible)
+    post_length_m: float
+    evaluations: int = 0
+    runs: int = 0  # optimizer runs (1 + restarts used)
+    curve: np.ndarray = field(default_factory=lambda: np.empty(0))  # best cost per iteration, last run
+
+    def path(self, raw: bool = False) -> np.ndarray:
+        """The path to publish: post-processed by default, the optimizer's own with raw=True."""
+        return self.waypoints if raw else self.post_waypoints
+
+
+def initial_pack(start, goal, n: int, waypoints: int, lower, upper, rng: np.random.Generator,
+                 bow_frac: float = 0.4, jitter_frac: float = 0.05) -> np.ndarray:
+    """(n, 2W) start vectors: waypoint i at fraction f_i = i/(W+1) along start -> goal, pushed
+    sideways by b sin(pi f_i) (b uniform in +-bow_frac D, one bow per wolf, D = |goal - start|) plus
+    a per-waypoint jitter uniform in +-jitter_frac D on both axes, clipped to the map.
+
+    Smooth bows on both sides give the pack paths in several homotopy classes from the start,
+    instead of uniform points that zigzag across the map.
+    """
+    s, g = np.asarray(start, float), np.asarray(goal, float)
+    d = g - s
+    dist = max(float(np.hypot(*d)), 1e-9)
+    normal = np.array([-d[1], d[0]]) / dist
+    f = np.arange(1, waypoints + 1) / (waypoints + 1)
+    bow = rng.uniform(-bow_frac, bow_frac, size=(n, 1)) * dist * np.sin(np.pi * f)[None]
+    pts = s + f[None, :, None] * d + bow[..., None] * normal
+    pts = pts + rng.uniform(-jitter_frac, jitter_frac, size=pts.shape) * dist
+    return np.clip(pts.reshape(n, -1), lower, upper)
+
+
+def reference_points(start, goal, waypoints: int) -> np.ndarray:
+    """(2W,) the W points evenly spaced on the straight line start -> goal, flattened."""
+    s, g = np.asarray(start, float), np.asarray(goal, float)
+    f = np.arange(1, waypoints + 1) / (waypoints + 1)
+    return (s + f[:, None] * (g - s)).ravel()
+
+
+def _search_box(grid: Grid, waypoints: int) -> tuple[np.ndarray, np.ndarray]:
+    """Box bounds of the decision vector: the map, less one cell on each side."""
+    res = grid.resolution_m
+    lo = np.array([grid.origin[0] + res, grid.origin[1] + res])
+    hi = np.array([grid.origin[0] + (grid.width - 1) * res, grid.origin[1] + (grid.height - 1) * res])
+    return np.tile(lo, waypoints), np.tile(hi, waypoints)
+
+
+def _fail(planner: str, seed: int, reason: str, t0: float, P=None, fitness=math.nan,
+          evaluations: int = 0, runs: int = 0, curve=None) -> PlanResult:
+    P = np.empty((0, 2)) if P is None else P
+    length = polyline_length(P) if len(P) else math.nan
+    return PlanResult(planner, seed, False, reason, P, length, fitness, (time.perf_counter() - t0) * 1e3,
+                      P, length, evaluations, runs, np.empty(0) if curve is None else curve)
+
+
+def check_endpoints(grid: Grid | None, start, goal, inflation_m: float) -> str:
+    """'' when a search is worth running, else the reason it is not (no_map, start_occupied, ...)."""
+    if grid is None or grid.data.size == 0 or not (grid.resolution_m > 0):
+        return "no_map"
+    cf = clearance_field(grid)
+    for name, p in (("start", start), ("goal", goal)):
+        if not cf.contains(p) or cf.lookup(np.array([p[0]]), np.array([p[1]]))[0] < inflation_m:
+            return f"{name}_occupied"
+    labels = free_labels(grid, inflation_m)
+    (rs, cs), (rg, cg) = grid.world_to_cell(np.array([start, goal], dtype=float))
+    if labels[rs, cs] != labels[rg, cg]:
+        return "unreachable"
+    return ""
+
+
+def create_plan(grid: Grid | None, start, goal, planner: str = "gsgwo", seed: int = 0,
+                config: PlannerConfig = PlannerConfig()) -> PlanResult:
+    """One global plan from start to goal (world meters) on `grid` by the optimizer `planner`."""
+    t0 = time.perf_counter()
+    if planner not in PLANNERS:
+        raise ValueError(f"unknown planner {planner!r}; choose from {', '.join(PLANNERS)}")
+    start = (float(start[0]), float(start[1]))
+    goal = (float(goal[0]), float(goal[1]))
+    reason = check_endpoints(grid, start, goal, config.inflation_m)
+    if reason:
+        return _fail(planner, seed, reason, t0)
+    rng = np.random.default_rng(seed)
+    lower, upper = _search_box(grid, config.waypoints)
+    base = reference_points(start, goal, config.waypoints) if config.relative else np.zeros(2 * config.waypoints)
+    cost = PathCost(clearance_field(grid), start, goal, config.inflation_m, offset=base)
+    best = None
+    evaluations = runs = 0
+    for _ in range(1 + max(config.restarts, 0)):
+        init = initial_pack(start, goal, config.population, config.waypoints, lower, upper, rng,
+                            config.bow_frac, config.jitter_frac) - base
+        res = optimizers.optimize(PLANNERS[planner], cost, lower - base, upper - base, config.population,
+                                  config.iterations, rng, init)
+        evaluations += res.evaluations
+        runs += 1
+        if best is None or res.cost < best.cost:
+            best = res
+        P = cost.points(best.x)[0]
+        if cost.feasible(P):
+            break
+    P = cost.points(best.x)[0]
+    if not cost.feasible(P):
+        return _fail(planner, seed, "no_feasible_path", t0, P, best.cost, evaluations, runs, best.curve)
+    post = shortcut(P, cost.segment_clear) if config.postprocess else P
+    length = polyline_length(P)
+    return PlanResult(planner, seed, True, "", P, length, float(best.cost), (time.perf_counter() - t0) * 1e3,
+                      post, polyline_length(post), evaluations, runs, best.curve)
+
+
+# planner name -> optimizer name in services.planner.optimizers
+PLANNERS = {"gsgwo": "gsgwo", "gwo": "gwo", "pso": "pso"}
+
+
+@dataclass(frozen=True)
+class SwarmPlanner:
+    """Nav2-style plugin: configured once, then `create_plan(grid, start, goal, seed)` per request."""
+
+    name: str = "gsgwo"
+    config: PlannerConfig = PlannerConfig()
+
+    def create_plan(self, grid: Grid | None, start, goal, seed: int = 0) -> PlanResult:
+        return create_plan(grid, start, goal, self.name, seed, self.config)
+
+
+def get_planner(name: str, **config) -> SwarmPlanner:
+    """A planner by name ('gsgwo', 'gwo', 'pso'); keyword arguments override PlannerConfig fields."""
+    if name not in PLANNERS:
+        raise ValueError(f"unknown planner {name!r}; choose from {', '.join(PLANNERS)}")
+    return SwarmPlanner(name, replace(PlannerConfig(), **config))

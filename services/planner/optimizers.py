@@ -1,0 +1,298 @@
+"""Population optimizers: GWO, the paper's GSGWO (and its ablations GWO1, GWO2), and PSO.
+
+All minimise a *batch* cost: `cost(X)` takes an (N, dim) array and returns N costs, so one call
+evaluates the whole pack. Randomness comes only from the numpy Generator passed in: same seed,
+same result. Positions are clipped to the box [lower, upper] after every move.
+
+Entry calls: `gwo(...)`, `gsgwo(...)`, `pso(...)`, or `optimize(name, ...)` with a name of
+`OPTIMIZERS`. Each returns an `OptResult` (best x, best cost, convergence curve, evaluations).
+Formula numbers are those of Liu et al., Electronics 2025, 14(2), 302 (see FORMULAS.md).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Callable
+
+import numpy as np
+
+BatchCost = Callable[[np.ndarray], np.ndarray]
+
+
+@dataclass
+class OptResult:
+    x: np.ndarray  # (dim,) best position ever evaluated
+    cost: float  # its cost
+    curve: np.ndarray  # (iterations,) best-ever cost after each iteration
+    evaluations: int  # cost evaluations spent (rows passed to `cost`)
+    name: str
+
+
+@dataclass(frozen=True)
+class GSGWOConfig:
+    """Switches and constants of GSGWO (Table 2 values). All three switches off is plain GWO."""
+
+    sigmoid_factor: bool = True  # improvement 1, formula (8); off: linear a from 2 to 0
+    crossover_mutation: bool = True  # improvement 2, formulas (9)-(16)
+    annealing: bool = True  # improvement 3, formulas (17)-(20)
+    a1: float = 0.0  # lower bound of a
+    a2: float = 2.0  # upper bound of a
+    s_max: float = 20.0  # sigmoid steepness
+    pc1: float = 0.8  # crossover probability, upper bound
+    pc2: float = 0.08  # crossover probability, lower bound
+    pm1: float = 0.5  # mutation probability, upper bound
+    pm2: float = 0.05  # mutation probability, lower bound
+    cooling: float = 0.85  # lambda of (18)
+
+
+# The paper's Table 3 columns: GWO1 = crossover/mutation + annealing, GWO2 = convergence factor only.
+VARIANTS: dict[str, GSGWOConfig] = {
+    "gwo": GSGWOConfig(sigmoid_factor=False, crossover_mutation=False, annealing=False),
+    "gwo1": GSGWOConfig(sigmoid_factor=False),
+    "gwo2": GSGWOConfig(crossover_mutation=False, annealing=False),
+    "gsgwo": GSGWOConfig(),
+}
+
+
+# --- GWO building blocks --------------------------------------------------------------------
+
+def linear_factor(k: float, iterations: int, a_max: float = 2.0) -> float:
+    """Plain GWO: a falls linearly from a_max at k = 0 to 0 at k = K (Sec. 2)."""
+    return a_max * (1.0 - k / iterations)
+
+
+def sigmoid_factor(k: float, iterations: int, a1: float = 0.0, a2: float = 2.0, s_max: float = 20.0) -> float:
+    """Formula (8): a(k) = a1 + (a2 - a1) / (1 + exp(s_max (2k - K) / K)).
+
+    Reading: a1 the lower and a2 the upper bound, so a(0) ~ a2, a(K/2) = (a1 + a2)/2, a(K) ~ a1.
+    """
+    z = s_max * (2.0 * k - iterations) / iterations
+    return a1 + (a2 - a1) / (1.0 + math.exp(z))
+
+
+def gwo_move(X: np.ndarray, leaders: np.ndarray, a: float, rng: np.random.Generator) -> np.ndarray:
+    """Formulas (1)-(7) for the whole pack at once.
+
+    leaders: (3, dim) alpha, beta, delta. For each leader L: D = |C L - X|, X_L = L - A D with
+    A = 2a r1 - a, C = 2 r2 (r1, r2 uniform per wolf, leader and dimension); X' = mean of the X_L.
+    """
+    n, dim = X.shape
+    r1 = rng.random((3, n, dim))
+    r2 = rng.random((3, n, dim))
+    A = 2.0 * a * r1 - a
+    C = 2.0 * r2
+    L = leaders[:, None, :]
+    D = np.abs(C * L - X[None])
+    return np.mean(L - A * D, axis=0)
+
+
+# --- GSGWO improvement 2: adaptive crossover and mutation -----------------------------------
+
+def adaptive_probability(goodness: np.ndarray, g_avg: float, g_max: float, p_hi: float, p_lo: float) -> np.ndarray:
+    """Formulas (15)/(16): P = (p_hi + p_lo)/2 cos(pi/2 (g - g_avg)/(g_max - g_avg)) for g >= g_avg,
+    else p_hi.
+
+    Reading (FORMULAS.md): g is a goodness (larger is better; we pass the negated cost), g_avg and
+    g_max the pack's mean and best. Taken literally the cosine reaches 0 at the best wolf, below the
+    stated lower bound, so the result is clamped to [p_lo, p_hi]. A pack of equal wolves
+    (g_max == g_avg) gets the middle value (p_hi + p_lo)/2.
+    """
+    g = np.asarray(goodness, dtype=float)
+    span = g_max - g_avg
+    ratio = (g - g_avg) / span if span > 0 else np.zeros_like(g)
+    p = 0.5 * (p_hi + p_lo) * np.cos(0.5 * np.pi * np.clip(ratio, 0.0, 1.0))
+    return np.where(g >= g_avg, np.clip(p, p_lo, p_hi), p_hi)
+
+
+def crossover_mutation(X: np.ndarray, costs: np.ndarray, lower: np.ndarray, upper: np.ndarray,
+                       rng: np.random.Generator, cfg: GSGWOConfig) -> np.ndarray:
+    """Formulas (9)-(14): the offspring X' of one generation (only the wolves that changed).
+
+    Crossover: the pack is paired at random; a pair (X1, X2) crosses with probability Pc of the
+    better parent's goodness (FORMULAS.md) by exchanging the one component at a random position n,
+    as (12)/(13) print it. Mutation: each wolf X3, with its own Pm, yields a copy whose component n
+    is uniform in the bounds (14). Unchanged copies are left out so the merge keeps no duplicates.
+    """
+    n, dim = X.shape
+    goodness = -costs
+    g_avg, g_max = float(np.mean(goodness)), float(np.max(goodness))
+    kids = []
+    perm = rng.permutation(n)
+    pairs = perm[: n - n % 2].reshape(-1, 2)
+    if len(pairs):
+        pc = adaptive_probability(np.maximum(goodness[pairs[:, 0]], goodness[pairs[:, 1]]),
+                                  g_avg, g_max, cfg.pc1, cfg.pc2)
+        cross = pairs[rng.random(len(pairs)) < pc]
+        pos = rng.integers(0, dim, size=len(cross))
+        if len(cross):
+            c1, c2 = X[cross[:, 0]].copy(), X[cross[:, 1]].copy()
+            rows = np.arange(len(cross))
+            c1[rows, pos], c2[rows, pos] = X[cross[:, 1], pos], X[cross[:, 0], pos]
+            kids += [c1, c2]
+    pm = adaptive_probability(goodness, g_avg, g_max, cfg.pm1, cfg.pm2)
+    mutants = np.flatnonzero(rng.random(n) < pm)
+    pos = rng.integers(0, dim, size=len(mutants))
+    if len(mutants):
+        m = X[mutants].copy()
+        m[np.arange(len(mutants)), pos] = rng.uniform(lower[pos], upper[pos])
+        kids.append(m)
+    return np.concatenate(kids) if kids else np.empty((0, dim))
+
+
+# --- GSGWO improvement 3: simulated annealing on the alpha ----------------------------------
+
+def initial_temperature(alpha_cost: float) -> float:
+    """Formula (17): T0 = f_g / ln 5. Reading: |f_g| so that a negative cost still gives T0 > 0."""
+    return max(abs(alpha_cost), 1e-300) / math.log(5.0)
+
+
+def metropolis_accept(candidate_cost: float, alpha_cost: float, temperature: float, r: float) -> bool:
+    """Formulas (19)/(20): a better candidate always becomes alpha; a worse one when
+    P = exp(-(f_p - f_g)/T) >= r, r uniform in [0, 1)."""
+    if candidate_cost < alpha_cost:
+        return True
+    if temperature <= 0.0:
+        return False
+    return math.exp(-(candidate_cost - alpha_cost) / temperature) >= r
+
+
+# --- the GWO family ---------------------------------------------------------------------------
+
+def _initial_pack(lower, upper, n, rng, init):
+    if init is not None:
+        return np.clip(np.array(init, dtype=float), lower, upper)
+    return rng.uniform(lower, upper, size=(n, len(lower)))
+
+
+def gwo_family(cost: BatchCost, lower, upper, n: int, iterations: int, rng: np.random.Generator,
+               cfg: GSGWOConfig = GSGWOConfig(), init: np.ndarray | None = None, name: str = "gsgwo") -> OptResult:
+    """GWO with any subset of the three GSGWO improvements (Sec. 2 and 3).
+
+    Each iteration k = 0 .. K-1: a(k) (linear, or (8)); every wolf moves by (1)-(7) around the
+    leaders; then, with crossover/mutation on, offspring (9)-(16) are merged with the pack and the
+    better N go on. Leaders: without annealing, alpha/beta/delta are the best three of the old
+    leaders and the new pack (Mirjalili's GWO, so alpha is the best ever). With annealing, in the
+    late stage a(k) < 1 (our reading: the exploitation phase) the new generation's best wolf
+    replaces alpha by the Metropolis rule (19)/(20) at temperature T (T0 by (17) when the late stage
+    begins, then T <- lambda T (18) per iteration); beta and delta are the best two of the rest.
+    The best solution ever evaluated is kept apart and returned.
+    """
+    lower = np.asarray(lower, dtype=float)
+    upper = np.asarray(upper, dtype=float)
+    X = _initial_pack(lower, upper, n, rng, init)
+    f = np.asarray(cost(X), dtype=float)
+    evaluations = len(X)
+    order = np.argsort(f, kind="stable")
+    leaders, leader_f = X[order[:3]].copy(), f[order[:3]].copy()
+    if len(leaders) < 3:  # tiny packs: repeat the best
+        leaders = np.resize(leaders, (3, X.shape[1]))
+        leader_f = np.resize(leader_f, 3)
+    best_x, best_f = leaders[0].copy(), float(leader_f[0])
+    temperature = None
+    curve = np.empty(iterations)
+    for k in range(iterations):
+        if cfg.sigmoid_factor:
+            a = sigmoid_factor(k, iterations, cfg.a1, cfg.a2, cfg.s_max)
+        else:
+            a = linear_factor(k, iterations, cfg.a2)
+        X = np.clip(gwo_move(X, leaders, a, rng), lower, upper)
+        f = np.asarray(cost(X), dtype=float)
+        evaluations += len(X)
+        if cfg.crossover_mutation:
+            kids = crossover_mutation(X, f, lower, upper, rng, cfg)
+            if len(kids):
+                kf = np.asarray(cost(kids), dtype=float)
+                evaluations += len(kids)
+                X, f = np.concatenate([X, kids]), np.concatenate([f, kf])
+                keep = np.argsort(f, kind="stable")[:n]
+                X, f = X[keep], f[keep]
+        i_best = int(np.argmin(f))
+        if f[i_best] < best_f:
+            best_x, best_f = X[i_best].copy(), float(f[i_best])
+        pool_x = np.concatenate([leaders, X])
+        pool_f = np.concatenate([leader_f, f])
+        if cfg.annealing and a < 1.0:
+            if temperature is None:
+                temperature = initial_temperature(float(leader_f[0]))
+            accept = metropolis_accept(float(f[i_best]), float(leader_f[0]), temperature, float(rng.random()))
+            alpha_row = 3 + i_best if accept else 0
+            temperature *= cfg.cooling
+            rest = np.delete(np.arange(len(pool_f)), alpha_row)
+            rest = rest[np.argsort(pool_f[rest], kind="stable")[:2]]
+            chosen = np.concatenate([[alpha_row], rest])
+        else:
+            chosen = np.argsort(pool_f, kind="stable")[:3]
+        leaders, leader_f = pool_x[chosen].copy(), pool_f[chosen].copy()
+        curve[k] = best_f
+    return OptResult(best_x, best_f, curve, evaluations, name)
+
+
+def gwo(cost: BatchCost, lower, upper, n: int, iterations: int, rng: np.random.Generator,
+        init: np.ndarray | None = None) -> OptResult:
+    """Plain GWO (formulas 1-7, a linear from 2 to 0)."""
+    return gwo_family(cost, lower, upper, n, iterations, rng, VARIANTS["gwo"], init, "gwo")
+
+
+def gsgwo(cost: BatchCost, lower, upper, n: int, iterations: int, rng: np.random.Generator,
+          init: np.ndarray | None = None, cfg: GSGWOConfig = GSGWOConfig()) -> OptResult:
+    """GSGWO: GWO with all three improvements of Sec. 3 (formulas 8-20)."""
+    return gwo_family(cost, lower, upper, n, iterations, rng, cfg, init, "gsgwo")
+
+
+# --- PSO ------------------------------------------------------------------------------------
+
+@dataclass(frozen=True)
+class PSOConfig:
+    """Standard inertia-weight PSO (Shi and Eberhart 1998)."""
+
+    w_start: float = 0.9  # inertia weight at the first iteration ...
+    w_end: float = 0.4  # ... falling linearly to this at the last
+    c1: float = 2.0  # cognitive (own best) acceleration
+    c2: float = 2.0  # social (swarm best) acceleration
+    v_max_frac: float = 0.2  # velocity clamp per dimension, as a fraction of (upper - lower)
+
+
+def pso(cost: BatchCost, lower, upper, n: int, iterations: int, rng: np.random.Generator,
+        init: np.ndarray | None = None, cfg: PSOConfig = PSOConfig()) -> OptResult:
+    """v <- w v + c1 r1 (pbest - x) + c2 r2 (gbest - x), |v| <= v_max; x <- clip(x + v).
+
+    Velocities start uniform in [-v_max, v_max]; r1, r2 uniform per particle and dimension.
+    """
+    lower = np.asarray(lower, dtype=float)
+    upper = np.asarray(upper, dtype=float)
+    v_max = cfg.v_max_frac * (upper - lower)
+    X = _initial_pack(lower, upper, n, rng, init)
+    V = rng.uniform(-v_max, v_max, size=X.shape)
+    f = np.asarray(cost(X), dtype=float)
+    evaluations = len(X)
+    pbest, pbest_f = X.copy(), f.copy()
+    g = int(np.argmin(f))
+    gbest, gbest_f = X[g].copy(), float(f[g])
+    curve = np.empty(iterations)
+    for k in range(iterations):
+        w = cfg.w_start + (cfg.w_end - cfg.w_start) * k / max(iterations - 1, 1)
+        r1, r2 = rng.random(X.shape), rng.random(X.shape)
+        V = np.clip(w * V + cfg.c1 * r1 * (pbest - X) + cfg.c2 * r2 * (gbest - X), -v_max, v_max)
+        X = np.clip(X + V, lower, upper)
+        f = np.asarray(cost(X), dtype=float)
+        evaluations += len(X)
+        better = f < pbest_f
+        pbest[better], pbest_f[better] = X[better], f[better]
+        g = int(np.argmin(pbest_f))
+        if pbest_f[g] < gbest_f:
+            gbest, gbest_f = pbest[g].copy(), float(pbest_f[g])
+        curve[k] = gbest_f
+    return OptResult(gbest, gbest_f, curve, evaluations, "pso")
+
+
+def optimize(name: str, cost: BatchCost, lower, upper, n: int, iterations: int, rng: np.random.Generator,
+             init: np.ndarray | None = None) -> OptResult:
+    """Run the optimizer called `name` (one of OPTIMIZERS)."""
+    if name == "pso":
+        return pso(cost, lower, upper, n, iterations, rng, init)
+    if name not in VARIANTS:
+        raise ValueError(f"unknown optimizer {name!r}; choose from {', '.join(OPTIMIZERS)}")
+    return gwo_family(cost, lower, upper, n, iterations, rng, VARIANTS[name], init, name)
+
+
+OPTIMIZERS = (*VARIANTS, "pso")

@@ -1,0 +1,187 @@
+"""The cost of a batch of candidate paths on an occupancy grid, from a precomputed clearance field.
+
+A candidate is a decision vector of 2W numbers, the W intermediate waypoints (x1, y1, x2, y2, ...)
+between a fixed start and goal (Sec. 7.1). Its cost is
+
+    length + w_depth * integral(depth ds) + w_inside * (length inside) + w_flag * [any sample inside]
+
+where depth = max(0, r_infl - clearance) at samples taken along every segment at most
+`step_m` apart (half a cell by default), r_infl = robot radius + margin. The depth terms give the
+optimizer a slope out of obstacles; the flag (scaled to the start-goal distance) makes every
+infeasible path cost more than any feasible one up to twice the straight line. A feasible path's
+cost is its length.
+"""
+from __future__ import annotations
+
+import math
+from collections import OrderedDict
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import ndimage
+
+from services.mapgrid import Grid
+
+
+@dataclass(frozen=True)
+class ClearanceField:
+    """Signed distance (m) from each cell center to the nearest obstacle boundary; negative inside.
+
+    From scipy's Euclidean distance transform between cell centers, less half a cell so the zero
+    lies about on the boundary between free and occupied cells. Unknown cells count as occupied.
+    """
+
+    clearance_m: np.ndarray  # float64 (height, width)
+    resolution_m: float
+    origin: tuple[float, float]
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        return self.clearance_m.shape
+
+    def lookup(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        """Clearance at world points (nearest cell); points off the map read the nearest edge cell."""
+        h, w = self.clearance_m.shape
+        col = np.clip(((x - self.origin[0]) / self.resolution_m).astype(np.int64), 0, w - 1)
+        row = np.clip(((y - self.origin[1]) / self.resolution_m).astype(np.int64), 0, h - 1)
+        return self.clearance_m.ravel()[row * w + col]
+
+    def contains(self, xy) -> bool:
+        h, w = self.clearance_m.shape
+        c = (xy[0] - self.origin[0]) / self.resolution_m
+        r = (xy[1] - self.origin[1]) / self.resolution_m
+        return 0 <= c < w and 0 <= r < h
+
+
+def _grid_key(grid: Grid) -> tuple:
+    data = np.ascontiguousarray(grid.data)
+    return (data.shape, hash(data.tobytes()), float(grid.resolution_m), tuple(map(float, grid.origin)))
+
+
+_FIELDS: OrderedDict[tuple, ClearanceField] = OrderedDict()
+_LABELS: OrderedDict[tuple, np.ndarray] = OrderedDict()
+_CACHE_SIZE = 8
+
+
+def _cached(cache: OrderedDict, key, make):
+    if key in cache:
+        cache.move_to_end(key)
+        return cache[key]
+    value = cache[key] = make()
+    if len(cache) > _CACHE_SIZE:
+        cache.popitem(last=False)
+    return value
+
+
+def clearance_field(grid: Grid) -> ClearanceField:
+    """The grid's ClearanceField, computed once per map content (a small LRU cache)."""
+    def make():
+        occ = grid.occupied()
+        res = float(grid.resolution_m)
+        if not occ.any():
+            outside = np.full(occ.shape, np.hypot(*occ.shape) * res)
+        else:
+            outside = ndimage.distance_transform_edt(~occ) * res
+        inside = ndimage.distance_transform_edt(occ) * res if (~occ).any() else np.full(occ.shape, np.inf)
+        signed = np.where(occ, -(inside - 0.5 * res), outside - 0.5 * res)
+        return ClearanceField(signed, res, (float(grid.origin[0]), float(grid.origin[1])))
+    return _cached(_FIELDS, _grid_key(grid), make)
+
+
+def free_labels(grid: Grid, inflation_m: float) -> np.ndarray:
+    """Connected components (8-connected) of the cells with clearance >= inflation_m; 0 = not free."""
+    def make():
+        free = clearance_field(grid).clearance_m >= inflation_m
+        labels, _ = ndimage.label(free, structure=np.ones((3, 3), dtype=bool))
+        return labels
+    return _cached(_LABELS, (_grid_key(grid), float(inflation_m)), make)
+
+
+@dataclass(frozen=True)
+class PathCostWeights:
+    depth_per_m: float = 10.0  # w_depth, on integral(depth ds) [m^2]
+    inside: float = 1.0  # w_inside, on the length inside the inflated obstacles [m]
+    flag_per_m: float = 1.0  # w_flag = this x |goal - start|, once per infeasible path
+
+
+class PathCost:
+    """Batch cost of paths start -> W waypoints -> goal; call it with an (N, 2W) array.
+
+    `offset` (2W,), when given, is added to every decision vector: the optimizer then searches
+    waypoint coordinates relative to a reference path instead of the map origin.
+    """
+
+    def __init__(self, field: ClearanceField, start, goal, inflation_m: float,
+                 step_m: float | None = None, weights: PathCostWeights = PathCostWeights(),
+                 offset: np.ndarray | None = None):
+        self.field = field
+        self.offset = None if offset is None else np.asarray(offset, dtype=float).ravel()
+        self.start = np.asarray(start, dtype=float)
+        self.goal = np.asarray(goal, dtype=float)
+        self.inflation_m = float(inflation_m)
+        self.step_m = float(step_m) if step_m else 0.5 * field.resolution_m
+        self.weights = weights
+        self.flag = weights.flag_per_m * max(float(np.linalg.norm(self.goal - self.start)), field.resolution_m)
+
+    def points(self, X: np.ndarray) -> np.ndarray:
+        """(N, 2W) decision vectors -> (N, W+2, 2) polylines from start to goal."""
+        X = np.atleast_2d(X)
+        n = len(X)
+        mid = (X if self.offset is None else X + self.offset).reshape(n, -1, 2)
+        ends = np.broadcast_to(self.start, (n, 1, 2)), np.broadcast_to(self.goal, (n, 1, 2))
+        return np.concatenate([ends[0], mid, ends[1]], axis=1)
+
+    def measure(self, P: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Polylines (N, M, 2) -> (length, integral of depth, length inside, samples inside), each (N,).
+
+        Every segment gets max(ceil(len/step), 1) + 1 samples (both ends included), all segments of all
+        paths flattened into one array so the lookup is one fancy index.
+        """
+        n, m, _ = P.shape
+        f = self.field
+        d = (P[:, 1:] - P[:, :-1]).reshape(-1, 2)
+        seg_len = np.hypot(d[:, 0], d[:, 1])
+        length = seg_len.reshape(n, m - 1).sum(axis=1)
+        count = np.maximum(np.ceil(seg_len / self.step_m).astype(np.int64), 1) + 1
+        # in cell units, so a sample's cell is its integer part (no clipping needed: every sample is
+        # a convex combination of two in-map points and the map is a box)
+        a_c = (P[:, :-1].reshape(-1, 2) - f.origin) / f.resolution_m
+        d_c = d / f.resolution_m
+        first = np.cumsum(count) - count
+        inv = 1.0 / (count - 1)
+        t = (np.arange(int(first[-1] + count[-1])) - np.repeat(first, count)) * np.repeat(inv, count)
+        col = (np.repeat(a_c[:, 0], count) + t * np.repeat(d_c[:, 0], count)).astype(np.int64)
+        row = (np.repeat(a_c[:, 1], count) + t * np.repeat(d_c[:, 1], count)).astype(np.int64)
+        clear = f.clearance_m.ravel()[row * f.clearance_m.shape[1] + col]
+        inside = np.flatnonzero(clear < self.inflation_m)
+        seg = np.searchsorted(first, inside, side="right") - 1  # segment of each inside sample
+        depth = self.inflation_m - clear[inside]
+        ds = (seg_len * inv)[seg]
+        owner = seg // (m - 1)
+        pen = np.bincount(owner, weights=depth * ds, minlength=n)
+        in_len = np.bincount(owner, weights=ds, minlength=n)
+        in_count = np.bincount(owner, minlength=n)
+        return length, pen, in_len, in_count
+
+    def cost_of_points(self, P: np.ndarray) -> np.ndarray:
+        length, pen, in_len, in_count = self.measure(P)
+        w = self.weights
+        return length + w.depth_per_m * pen + w.inside * in_len + self.flag * (in_count > 0)
+
+    def __call__(self, X: np.ndarray) -> np.ndarray:
+        return self.cost_of_points(self.points(X))
+
+    def feasible(self, P: np.ndarray) -> bool:
+        """True when no sample of the polyline (M, 2) lies inside the inflated obstacles."""
+        in_count = self.measure(np.asarray(P, dtype=float)[None])[3]
+        return bool(in_count[0] == 0)
+
+    def segment_clear(self, a, b) -> bool:
+        return self.feasible(np.array([a, b], dtype=float))
+
+
+def polyline_length(P: np.ndarray) -> float:
+    P = np.asarray(P, dtype=float)
+    if len(P) < 2:
+        return 0.0 if len(P) else math.nan
+    return float(np.sum(np.hypot(*np.diff(P, axis=0).T)))
