@@ -1,0 +1,142 @@
+"""The one codec for every message on the bus: ROS 2 types in CDR, without ROS.
+
+Built on rosbags' ROS 2 Jazzy type store (the standard types) plus our own .msg files under
+schemas/msg/<package>/msg/, registered at import. Payloads are CDR little-endian with the 4-byte
+encapsulation header 00 01 00 00, the bytes zenoh-bridge-ros2dds carries (CONTRACT §3).
+Primitive arrays come and go as numpy arrays.
+
+`decode` is strict: a payload that is truncated, too long, of another type, or carries NaN/inf in
+a field that must be finite raises DecodeError, so a service can drop it and count it.
+"""
+from __future__ import annotations
+
+import math
+from functools import lru_cache
+from pathlib import Path
+from typing import Any, Callable
+
+import numpy as np
+from rosbags.typesys import Stores, get_typestore, get_types_from_msg
+from rosbags.typesys.store import Typestore
+
+ROS_DISTRO = "jazzy"
+MSG_DIR = Path(__file__).parent / "msg"
+
+# Fields allowed to be non-finite, by type: REP 117 gives +inf/-inf/NaN meaning in scan ranges.
+NONFINITE_OK: dict[str, frozenset[str]] = {
+    "sensor_msgs/msg/LaserScan": frozenset({"ranges", "intensities"}),
+}
+
+_FLOAT_TYPES = {"float32", "float64"}
+
+
+class DecodeError(ValueError):
+    """A payload that is not a valid message of the expected type."""
+
+
+def _build_typestore() -> Typestore:
+    ts = get_typestore(Stores.ROS2_JAZZY)
+    types: dict = {}
+    for path in sorted(MSG_DIR.glob("*/msg/*.msg")):
+        typename = f"{path.parent.parent.name}/msg/{path.stem}"
+        types.update(get_types_from_msg(path.read_text(), typename))
+    ts.register(types)
+    return ts
+
+
+TYPESTORE: Typestore = _build_typestore()
+CUSTOM_TYPES: tuple[str, ...] = tuple(
+    f"{p.parent.parent.name}/msg/{p.stem}" for p in sorted(MSG_DIR.glob("*/msg/*.msg"))
+)
+
+
+def msg_class(typename: str) -> type:
+    """The message dataclass of a type, e.g. msg_class('geometry_msgs/msg/TwistStamped')."""
+    try:
+        return TYPESTORE.types[typename]
+    except KeyError:
+        raise KeyError(f"unknown message type {typename!r}") from None
+
+
+def encode(typename: str, msg: Any) -> bytes:
+    """Message -> CDR little-endian bytes with the encapsulation header."""
+    return bytes(TYPESTORE.serialize_cdr(msg, typename, little_endian=True))
+
+
+def decode(typename: str, data: bytes | memoryview, *, check_finite: bool = True) -> Any:
+    """CDR bytes -> message; raises DecodeError with the reason (and field path for NaN/inf)."""
+    try:
+        msg = TYPESTORE.deserialize_cdr(data, typename)
+    except Exception as exc:  # rosbags raises several kinds on garbage; all mean "not this type"
+        raise DecodeError(f"not a valid {typename}: {exc}") from None
+    if check_finite:
+        bad = _finite_checker(typename)(msg, "")
+        if bad:
+            raise DecodeError(f"non-finite value in {typename} field {bad}")
+    return msg
+
+
+@lru_cache(maxsize=None)
+def definition(typename: str) -> str:
+    """The full rosbag2-style definition text (ROS 2 style) for MCAP ros2msg schemas."""
+    text, _ = TYPESTORE.generate_msgdef(typename, ros_version=2)
+    return text
+
+
+def first_nonfinite(typename: str, msg: Any) -> str:
+    """Path of the first field holding NaN/inf where a finite value is required, or ''."""
+    return _finite_checker(typename)(msg, "")
+
+
+Checker = Callable[[Any, str], str]
+
+
+@lru_cache(maxsize=None)
+def _finite_checker(typename: str) -> Checker:
+    """Compile, once per type, a walk over the float fields that must be finite."""
+    _, fields = TYPESTORE.fielddefs[typename]
+    skip = NONFINITE_OK.get(typename, frozenset())
+    steps: list[Checker] = []
+    for name, (nodetype, spec) in fields:
+        if name in skip:
+            continue
+        step = _field_checker(name, int(nodetype), spec)
+        if step is not None:
+            steps.append(step)
+
+    def check(msg: Any, prefix: str) -> str:
+        for step in steps:
+            bad = step(msg, prefix)
+            if bad:
+                return bad
+        return ""
+
+    return check
+
+
+def _field_checker(name: str, nodetype: int, spec) -> Checker | None:
+    BASE, NAME, ARRAY, SEQUENCE = 1, 2, 3, 4
+    if nodetype == BASE:
+        if spec[0] not in _FLOAT_TYPES:
+            return None
+        return lambda m, p: "" if math.isfinite(getattr(m, name)) else p + name
+    if nodetype == NAME:
+        return lambda m, p: _finite_checker(spec)(getattr(m, name), p + name + ".")
+    if nodetype in (ARRAY, SEQUENCE):
+        (elem_type, elem_spec), _ = spec
+        elem_type = int(elem_type)
+        if elem_type == BASE:
+            if elem_spec[0] not in _FLOAT_TYPES:
+                return None
+            return lambda m, p: "" if np.isfinite(getattr(m, name)).all() else p + name
+
+        if elem_type == NAME:
+            def check_seq(m, p):
+                sub = _finite_checker(elem_spec)
+                for i, item in enumerate(getattr(m, name)):
+                    bad = sub(item, f"{p}{name}[{i}].")
+                    if bad:
+                        return bad
+                return ""
+            return check_seq
+    return None

@@ -1,0 +1,124 @@
+"""Bus options: `--connect/--listen/--namespace/--zenoh-config` and WOLFNAV_* variables -> zenoh Config.
+
+Precedence: command line, then environment, then the zenoh config file, then our defaults.
+Defaults keep everything on this machine: peer mode, listen on an ephemeral loopback port,
+connect to a router at tcp/127.0.0.1:7447 (where `wolfnav router` and zenohd listen), multicast
+scouting off. Peers that reach the same router learn of each other by gossip and link directly.
+
+Environment (each optional; lists are comma-separated):
+    WOLFNAV_CONNECT       endpoints to connect to, e.g. tcp/10.0.0.2:7447
+    WOLFNAV_LISTEN        endpoints to listen on
+    WOLFNAV_NAMESPACE     key prefix, e.g. robot1
+    WOLFNAV_ZENOH_CONFIG  a zenoh JSON5 config file (TLS, access control, ...)
+    WOLFNAV_MODE          peer | client | router
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+from dataclasses import dataclass, field
+
+import zenoh
+
+from services.errors import InputError
+
+DEFAULT_ROUTER = "tcp/127.0.0.1:7447"
+DEFAULT_LISTEN = "tcp/127.0.0.1:0"
+
+
+@dataclass
+class BusOptions:
+    connect: list[str] = field(default_factory=list)
+    listen: list[str] = field(default_factory=list)
+    namespace: str = ""
+    zenoh_config: str = ""
+    mode: str = ""
+
+    @classmethod
+    def from_args(cls, args: argparse.Namespace | None = None, env: dict | None = None) -> "BusOptions":
+        env = os.environ if env is None else env
+
+        def pick_list(name: str, var: str) -> list[str]:
+            given = getattr(args, name, None) if args is not None else None
+            if given:
+                return list(given)
+            return [e.strip() for e in env.get(var, "").split(",") if e.strip()]
+
+        def pick(name: str, var: str) -> str:
+            given = getattr(args, name, None) if args is not None else None
+            return given if given else env.get(var, "")
+
+        opts = cls(
+            connect=pick_list("connect", "WOLFNAV_CONNECT"),
+            listen=pick_list("listen", "WOLFNAV_LISTEN"),
+            namespace=pick("namespace", "WOLFNAV_NAMESPACE").strip("/"),
+            zenoh_config=pick("zenoh_config", "WOLFNAV_ZENOH_CONFIG"),
+            mode=pick("mode", "WOLFNAV_MODE"),
+        )
+        opts.validate()
+        return opts
+
+    def validate(self) -> None:
+        if self.mode and self.mode not in ("peer", "client", "router"):
+            raise InputError(f"mode must be peer, client or router, not {self.mode!r}", field="--mode")
+        for e in self.connect + self.listen:
+            if "/" not in e:
+                raise InputError(f"endpoint {e!r} is not of the form proto/address (e.g. tcp/127.0.0.1:7447)",
+                                 field="--connect/--listen")
+        if self.namespace and any(c in self.namespace for c in "*$?#"):
+            raise InputError(f"namespace {self.namespace!r} may not contain * $ ? #", field="--namespace")
+        if self.zenoh_config and not os.path.isfile(self.zenoh_config):
+            raise InputError("no such file", source=self.zenoh_config, field="--zenoh-config")
+
+    def to_env(self) -> dict[str, str]:
+        """The same options as WOLFNAV_* variables, for child processes."""
+        env = {}
+        if self.connect:
+            env["WOLFNAV_CONNECT"] = ",".join(self.connect)
+        if self.listen:
+            env["WOLFNAV_LISTEN"] = ",".join(self.listen)
+        if self.namespace:
+            env["WOLFNAV_NAMESPACE"] = self.namespace
+        if self.zenoh_config:
+            env["WOLFNAV_ZENOH_CONFIG"] = self.zenoh_config
+        if self.mode:
+            env["WOLFNAV_MODE"] = self.mode
+        return env
+
+    def zenoh_config_object(self, default_mode: str = "peer") -> zenoh.Config:
+        if self.zenoh_config:
+            try:
+                conf = zenoh.Config.from_file(self.zenoh_config)
+            except Exception as exc:
+                raise InputError(f"not a valid zenoh config: {exc}", source=self.zenoh_config) from None
+            # The file rules; only what was asked for explicitly goes on top.
+            if self.mode:
+                conf.insert_json5("mode", json.dumps(self.mode))
+            if self.connect:
+                conf.insert_json5("connect/endpoints", json.dumps(self.connect))
+            if self.listen:
+                conf.insert_json5("listen/endpoints", json.dumps(self.listen))
+            return conf
+        mode = self.mode or default_mode
+        conf = zenoh.Config()
+        conf.insert_json5("mode", json.dumps(mode))
+        conf.insert_json5("scouting/multicast/enabled", "false")
+        listen = self.listen or ([] if mode == "client" else [DEFAULT_LISTEN])
+        connect = self.connect or ([] if mode == "router" else [DEFAULT_ROUTER])
+        conf.insert_json5("listen/endpoints", json.dumps(listen))
+        conf.insert_json5("connect/endpoints", json.dumps(connect))
+        # Advanced publishers (late-joiner caches) need sample timestamps.
+        conf.insert_json5("timestamping/enabled", "true")
+        return conf
+
+
+def add_bus_arguments(p: argparse.ArgumentParser) -> None:
+    g = p.add_argument_group("bus (defaults from WOLFNAV_* variables, then loopback only)")
+    g.add_argument("--connect", action="append", metavar="ENDPOINT",
+                   help=f"zenoh endpoint to connect to, repeatable (default {DEFAULT_ROUTER})")
+    g.add_argument("--listen", action="append", metavar="ENDPOINT",
+                   help=f"zenoh endpoint to listen on, repeatable (default {DEFAULT_LISTEN})")
+    g.add_argument("--namespace", metavar="NS", help="key prefix, e.g. robot1 (keys become robot1/cmd_vel)")
+    g.add_argument("--zenoh-config", metavar="FILE", help="a zenoh JSON5 config (TLS, access control, ...)")
+    g.add_argument("--mode", choices=["peer", "client", "router"], help="zenoh session mode (default peer)")

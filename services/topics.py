@@ -1,0 +1,68 @@
+"""The one table of bus keys: type, publishers, subscribers (CONTRACT §3).
+
+Keys are written nowhere else. A service asks this table what it may publish and subscribe; the
+node refuses anything else, and a test checks that every subscribed key has a publisher.
+`latched` keys keep their last sample for late joiners (zenoh advanced publisher cache).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+
+@dataclass(frozen=True)
+class Topic:
+    key: str
+    type: str
+    publishers: frozenset[str]
+    subscribers: frozenset[str]
+    latched: bool = False
+    note: str = ""
+
+
+def _t(key, type_, pubs, subs, latched=False, note=""):
+    return Topic(key, type_, frozenset(pubs.split()), frozenset(subs.split()), latched, note)
+
+
+# "recorder" and "viz" subscribe to everything through "**"; they are listed where they use a key.
+TOPICS: dict[str, Topic] = {t.key: t for t in (
+    _t("clock", "rosgraph_msgs/msg/Clock", "sim replay", "launcher viz"),
+    _t("odom", "nav_msgs/msg/Odometry", "sim replay", "planner controller launcher viz",
+       note="ground truth pose, frame odom, child base_link"),
+    _t("scan", "sensor_msgs/msg/LaserScan", "sim replay", "controller viz"),
+    _t("cmd_vel", "geometry_msgs/msg/TwistStamped", "controller replay", "sim viz",
+       note="stamp = the scan it answers"),
+    _t("map", "nav_msgs/msg/OccupancyGrid", "mapserver replay", "planner viz", latched=True),
+    _t("goal_pose", "geometry_msgs/msg/PoseStamped", "launcher replay", "planner controller sim viz", latched=True),
+    _t("plan", "nav_msgs/msg/Path", "planner replay", "controller sim launcher viz", latched=True),
+    _t("local_plan", "nav_msgs/msg/Path", "controller replay", "viz", note="the chosen trajectory"),
+    _t("sim/obstacles", "visualization_msgs/msg/MarkerArray", "sim replay", "viz",
+       note="ground truth; marker id = obstacle index in the scenario"),
+    _t("sim/status", "wolfnav_msgs/msg/SimStatus", "sim replay", "launcher viz",
+       note="collisions, goal reached, lockstep misses"),
+    _t("planner/status", "wolfnav_msgs/msg/PlannerStatus", "planner replay", "launcher viz", latched=True),
+    _t("controller/status", "wolfnav_msgs/msg/ControllerStatus", "controller replay", "planner launcher viz",
+       note="critic scores of the winner; replan requests"),
+    _t("rosout", "rcl_interfaces/msg/Log", "launcher sim mapserver planner controller recorder", "viz",
+       note="events worth keeping in the log: restarts, plan failures"),
+)}
+
+SERVICES = ("sim", "mapserver", "planner", "controller", "recorder", "viz", "launcher", "replay", "router")
+
+
+def topic(key: str) -> Topic:
+    try:
+        return TOPICS[key]
+    except KeyError:
+        raise KeyError(f"{key!r} is not a wolfnav bus key (see services/topics.py)") from None
+
+
+def publishes(service: str) -> list[str]:
+    return [k for k, t in TOPICS.items() if service in t.publishers]
+
+
+def subscribes(service: str) -> list[str]:
+    return [k for k, t in TOPICS.items() if service in t.subscribers]
+
+
+def type_of(key: str) -> str:
+    return topic(key).type
