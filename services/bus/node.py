@@ -1,0 +1,297 @@
+"""A service's one zenoh session: typed publishers and subscribers over the codec, liveliness,
+clean shutdown on SIGINT/SIGTERM.
+
+Transport and logic stay apart (the dora-rs seam): subscriber callbacks only decode and queue;
+the service's loop takes `Event`s from `node.next_event()` and hands them to its handler, so a
+test or a replay can feed the same handler recorded events without any zenoh.
+
+Bad payloads (garbage, truncated, wrong type, NaN/inf where a value must be finite) are dropped,
+counted per key in `node.dropped`, and logged at most once a second per key. They never raise
+into the service.
+"""
+from __future__ import annotations
+
+import logging
+import queue
+import signal
+import threading
+import time
+from collections import Counter
+from dataclasses import dataclass
+from typing import Any, Callable, Iterable
+
+import zenoh
+import zenoh.ext as zext
+
+from schemas import codec
+from services import topics
+from services.bus.config import BusOptions
+
+log = logging.getLogger("wolfnav.bus")
+
+ALIVE_PREFIX = "wolfnav/alive"
+
+
+def alive_key(service: str, namespace: str = "") -> str:
+    key = f"{ALIVE_PREFIX}/{service}"
+    return f"{namespace}/{key}" if namespace else key
+
+
+@dataclass
+class Event:
+    """One received message: its bus key (without namespace), the decoded message, arrival time."""
+
+    key: str
+    msg: Any
+    received_ns: int  # time.monotonic_ns() at arrival, for latency measurements only
+
+
+class _RateLimitedLog:
+    def __init__(self, period_s: float = 1.0):
+        self.period_s = period_s
+        self._last: dict[str, float] = {}
+
+    def __call__(self, key: str, text: str) -> None:
+        now = time.monotonic()
+        if now - self._last.get(key, -1e9) >= self.period_s:
+            self._last[key] = now
+            log.warning(text)
+
+
+class TypedPublisher:
+    def __init__(self, node: "Node", key: str, pub, typename: str):
+        self.node, self.key, self._pub, self.typename = node, key, pub, typename
+        self.count = 0
+
+    def put(self, msg: Any) -> None:
+        self.put_bytes(codec.encode(self.typename, msg))
+
+    def put_bytes(self, payload: bytes) -> None:
+        self._pub.put(payload)
+        self.count += 1
+
+    def wait_matched(self, timeout_s: float = 5.0) -> bool:
+        """Block until some subscriber matches this key (plain publishers only; latched ones
+        need not wait, their cache serves late joiners). Returns whether one did."""
+        if not hasattr(self._pub, "matching_status"):
+            return True
+        deadline = time.monotonic() + timeout_s
+        while time.monotonic() < deadline:
+            if self._pub.matching_status.matching:
+                return True
+            time.sleep(0.005)
+        return False
+
+
+class Node:
+    """One service on the bus.
+
+    `service` names it for liveliness (`wolfnav/alive/<service>`) and for the topic table's
+    publish/subscribe rules. `strict=False` lets tools (replay, tests) use any table key.
+    """
+
+    def __init__(self, service: str, options: BusOptions | None = None, *, strict: bool = True,
+                 default_mode: str = "peer", token: bool = True, queue_size: int = 10000):
+        self.service = service
+        self.options = options or BusOptions()
+        self.namespace = self.options.namespace
+        self.strict = strict
+        self.dropped: Counter[str] = Counter()
+        self.received: Counter[str] = Counter()
+        self.handler_errors = 0
+        self.stop = threading.Event()
+        self._warn = _RateLimitedLog()
+        self._events: "queue.Queue[Event]" = queue.Queue(maxsize=queue_size)
+        self._entities: list[Any] = []
+        self.session = zenoh.open(self.options.zenoh_config_object(default_mode))
+        self._token = self.session.liveliness().declare_token(alive_key(service, self.namespace)) if token else None
+        self._closed = False
+
+    # --- keys ---------------------------------------------------------------------------------
+    def full_key(self, key: str) -> str:
+        return f"{self.namespace}/{key}" if self.namespace else key
+
+    def bare_key(self, full: str) -> str:
+        if self.namespace and full.startswith(self.namespace + "/"):
+            return full[len(self.namespace) + 1:]
+        return full
+
+    def _check(self, key: str, role: str) -> topics.Topic:
+        t = topics.topic(key)
+        allowed = t.publishers if role == "publish" else t.subscribers
+        if self.strict and self.service not in allowed:
+            raise PermissionError(f"{self.service} does not {role} {key!r} in services/topics.py")
+        return t
+
+    # --- publishing ---------------------------------------------------------------------------
+    def publisher(self, key: str) -> TypedPublisher:
+        """A publisher for a table key; latched keys keep their last sample for late joiners."""
+        t = self._check(key, "publish")
+        full = self.full_key(key)
+        if t.latched:
+            pub = zext.declare_advanced_publisher(
+                self.session, full, cache=zext.CacheConfig(max_samples=1), publisher_detection=True)
+        else:
+            pub = self.session.declare_publisher(full)
+        self._entities.append(pub)
+        return TypedPublisher(self, key, pub, t.type)
+
+    def raw_publisher(self, key: str, latched: bool = False, express: bool = False):
+        """An untyped publisher for any key (replay of unknown keys, garbage tests)."""
+        full = self.full_key(key)
+        if latched:
+            pub = zext.declare_advanced_publisher(
+                self.session, full, cache=zext.CacheConfig(max_samples=1), publisher_detection=True)
+        else:
+            pub = self.session.declare_publisher(full, express=express)
+        self._entities.append(pub)
+        return pub
+
+    # --- subscribing --------------------------------------------------------------------------
+    def subscribe(self, key: str, callback: Callable[[Event], None] | None = None) -> None:
+        """Decode `key` with its table type; events go to `callback` (in zenoh's thread) or the queue."""
+        t = self._check(key, "subscribe")
+        deliver = callback or self._enqueue
+
+        def on_sample(sample: zenoh.Sample) -> None:
+            now = time.monotonic_ns()
+            try:
+                msg = codec.decode(t.type, sample.payload.to_bytes())
+            except codec.DecodeError as exc:
+                self.dropped[key] += 1
+                self._warn(key, f"{self.service}: dropped a bad payload on {key!r} ({self.dropped[key]} so far): {exc}")
+                return
+            self.received[key] += 1
+            try:
+                deliver(Event(key, msg, now))
+            except Exception:  # a callback bug must not kill zenoh's thread or the service
+                self.handler_errors += 1
+                self._warn(key + "#cb", f"{self.service}: callback for {key!r} raised:\n" + _tb())
+
+        self._declare(self.full_key(key), on_sample, history=t.latched)
+
+    def subscribe_raw(self, keyexpr: str, callback: Callable[[str, bytes, int], None], history: bool = True) -> None:
+        """Raw payloads of every key matching `keyexpr` (below the namespace): callback(key, bytes, recv_ns).
+
+        With `history`, late-joiner caches (map, goal_pose, plan) are fetched too.
+        """
+        def on_sample(sample: zenoh.Sample) -> None:
+            if sample.kind != zenoh.SampleKind.PUT:
+                return
+            try:
+                callback(self.bare_key(str(sample.key_expr)), sample.payload.to_bytes(), time.monotonic_ns())
+            except Exception:
+                self.handler_errors += 1
+                self._warn("raw#cb", f"{self.service}: raw callback raised:\n" + _tb())
+
+        self._declare(self.full_key(keyexpr), on_sample, history=history)
+
+    def _declare(self, full: str, on_sample, history: bool) -> None:
+        if history:
+            sub = zext.declare_advanced_subscriber(
+                self.session, full, on_sample,
+                history=zext.HistoryConfig(detect_late_publishers=True))
+        else:
+            sub = self.session.declare_subscriber(full, on_sample)
+        self._entities.append(sub)
+
+    def _enqueue(self, event: Event) -> None:
+        try:
+            self._events.put_nowait(event)
+        except queue.Full:
+            self.dropped[event.key + "#overflow"] += 1
+            self._warn("overflow", f"{self.service}: event queue full, dropping {event.key}")
+
+    def next_event(self, timeout_s: float | None = None) -> Event | None:
+        """The next queued event, or None on timeout or once stopping."""
+        deadline = None if timeout_s is None else time.monotonic() + timeout_s
+        while not self.stop.is_set():
+            wait = 0.1 if deadline is None else min(0.1, deadline - time.monotonic())
+            if wait <= 0:
+                return None
+            try:
+                return self._events.get(timeout=wait)
+            except queue.Empty:
+                continue
+        return None
+
+    def drain(self) -> list[Event]:
+        out = []
+        while True:
+            try:
+                out.append(self._events.get_nowait())
+            except queue.Empty:
+                return out
+
+    # --- liveliness ---------------------------------------------------------------------------
+    def watch_alive(self, callback: Callable[[str, bool], None]) -> None:
+        """callback(service, alive) as tokens appear and vanish (current ones reported first)."""
+        prefix = alive_key("", self.namespace)
+
+        def on_sample(sample: zenoh.Sample) -> None:
+            service = str(sample.key_expr)[len(prefix):]
+            callback(service, sample.kind == zenoh.SampleKind.PUT)
+
+        sub = self.session.liveliness().declare_subscriber(prefix + "*", on_sample, history=True)
+        self._entities.append(sub)
+
+    def alive_services(self, timeout_s: float = 1.0) -> set[str]:
+        prefix = alive_key("", self.namespace)
+        found = set()
+        for reply in self.session.liveliness().get(prefix + "*", timeout=timeout_s):
+            if reply.ok is not None:
+                found.add(str(reply.ok.key_expr)[len(prefix):])
+        return found
+
+    def wait_for(self, services: Iterable[str], timeout_s: float = 10.0) -> set[str]:
+        """Block until every service holds its token; returns those still missing at the timeout."""
+        want = set(services)
+        seen: set[str] = set()
+        changed = threading.Event()
+
+        def on_alive(service: str, alive: bool) -> None:
+            (seen.add if alive else seen.discard)(service)
+            changed.set()
+
+        self.watch_alive(on_alive)
+        deadline = time.monotonic() + timeout_s
+        while not want <= seen and time.monotonic() < deadline and not self.stop.is_set():
+            changed.wait(0.05)
+            changed.clear()
+        return want - seen
+
+    # --- life cycle ---------------------------------------------------------------------------
+    def install_signal_handlers(self) -> None:
+        """SIGINT/SIGTERM set `stop`; the service loop returns and the node closes cleanly."""
+        def on_signal(signum, frame):
+            self.stop.set()
+        signal.signal(signal.SIGINT, on_signal)
+        signal.signal(signal.SIGTERM, on_signal)
+
+    def close(self) -> None:
+        if self._closed:
+            return
+        self._closed = True
+        self.stop.set()
+        for ent in reversed(self._entities):
+            try:
+                ent.undeclare()
+            except Exception:
+                pass
+        if self._token is not None:
+            try:
+                self._token.undeclare()
+            except Exception:
+                pass
+        self.session.close()
+
+    def __enter__(self) -> "Node":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+
+def _tb() -> str:
+    import traceback
+    return traceback.format_exc(limit=5)

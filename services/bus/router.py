@@ -1,0 +1,28 @@
+"""`wolfnav router`: a zenoh session in router mode, for setups without zenohd.
+
+Services connect to it (default tcp/127.0.0.1:7447); peers then find each other by gossip.
+"""
+from __future__ import annotations
+
+import argparse
+
+from services.bus.config import DEFAULT_ROUTER
+from services.bus.service import add_service_arguments, run_service
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    add_service_arguments(p)
+    p.set_defaults(mode="router")
+
+
+def main(args: argparse.Namespace) -> int:
+    if not args.listen:
+        args.listen = [DEFAULT_ROUTER]
+
+    def loop(node) -> int:
+        import logging
+        logging.getLogger("wolfnav.router").info("routing on %s", ", ".join(args.listen))
+        node.stop.wait()
+        return 0
+
+    return run_service("router", args, loop, strict=False, default_mode="router")

@@ -1,0 +1,36 @@
+"""The thin-node pattern every service follows: parse bus options, open a Node, install the
+signal handlers, run the service's loop until SIGINT/SIGTERM, close cleanly, exit 0."""
+from __future__ import annotations
+
+import argparse
+import logging
+import os
+import sys
+from typing import Callable
+
+from services.bus.config import BusOptions, add_bus_arguments
+from services.bus.node import Node
+
+
+def setup_logging(service: str) -> logging.Logger:
+    level = os.environ.get("WOLFNAV_LOG", "INFO").upper()
+    logging.basicConfig(level=getattr(logging, level, logging.INFO), stream=sys.stderr,
+                        format=f"%(asctime)s {service} %(levelname)s %(message)s", datefmt="%H:%M:%S")
+    return logging.getLogger(f"wolfnav.{service}")
+
+
+def add_service_arguments(p: argparse.ArgumentParser) -> None:
+    add_bus_arguments(p)
+
+
+def run_service(service: str, args: argparse.Namespace, loop: Callable[[Node], int | None],
+                strict: bool = True, default_mode: str = "peer") -> int:
+    """Open the node, run `loop(node)` (which must return when `node.stop` is set), close."""
+    setup_logging(service)
+    options = BusOptions.from_args(args)
+    node = Node(service, options, strict=strict, default_mode=default_mode)
+    node.install_signal_handlers()
+    try:
+        return int(loop(node) or 0)
+    finally:
+        node.close()
