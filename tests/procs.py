@@ -1,0 +1,84 @@
+"""Process-test helpers: a router on a free loopback port, services as real OS processes in their
+own process groups, stopped with SIGINT (SIGKILL after a bounded wait). Waits are on sockets,
+liveliness or messages, never fixed sleeps."""
+from __future__ import annotations
+
+import os
+import signal
+import socket
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parent.parent
+
+
+def free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def wait_port(port: int, timeout_s: float = 10.0) -> None:
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        try:
+            with socket.create_connection(("127.0.0.1", port), timeout=0.2):
+                return
+        except OSError:
+            time.sleep(0.02)
+    raise TimeoutError(f"nothing listens on 127.0.0.1:{port} after {timeout_s} s")
+
+
+def wolfnav_cmd(*args: str) -> list[str]:
+    return [sys.executable, "-m", "services.cli", *args]
+
+
+def spawn(args: list[str], endpoint: str | None = None, env: dict | None = None, **kw) -> subprocess.Popen:
+    """Start `wolfnav ARGS...` as its own process group, connected to `endpoint`."""
+    full_env = dict(os.environ)
+    full_env.pop("WOLFNAV_LISTEN", None)
+    if endpoint:
+        full_env["WOLFNAV_CONNECT"] = endpoint
+    full_env["PYTHONUNBUFFERED"] = "1"
+    full_env.update(env or {})
+    kw.setdefault("stdout", subprocess.PIPE)
+    kw.setdefault("stderr", subprocess.PIPE)
+    return subprocess.Popen(wolfnav_cmd(*args), cwd=REPO, env=full_env, start_new_session=True, **kw)
+
+
+def stop(proc: subprocess.Popen, timeout_s: float = 10.0) -> int:
+    """SIGINT the process group, SIGKILL it if it has not exited within timeout_s; the exit code."""
+    if proc.poll() is None:
+        try:
+            os.killpg(proc.pid, signal.SIGINT)
+        except ProcessLookupError:
+            pass
+        try:
+            proc.wait(timeout_s)
+        except subprocess.TimeoutExpired:
+            os.killpg(proc.pid, signal.SIGKILL)
+            proc.wait()
+    return proc.returncode
+
+
+def kill(proc: subprocess.Popen) -> None:
+    try:
+        os.killpg(proc.pid, signal.SIGKILL)
+    except ProcessLookupError:
+        pass
+    proc.wait()
+
+
+class Router:
+    """`wolfnav router` on a free port; `endpoint` for everyone to connect to."""
+
+    def __init__(self):
+        self.port = free_port()
+        self.endpoint = f"tcp/127.0.0.1:{self.port}"
+        self.proc = spawn(["router", "--listen", self.endpoint])
+        wait_port(self.port)
+
+    def close(self) -> int:
+        return stop(self.proc)
