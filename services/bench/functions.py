@@ -1,0 +1,149 @@
+"""`wolfnav bench functions`: the paper's Table 3, GWO / GWO1 / GWO2 / GSGWO / PSO on Table 1's
+functions with Table 2's settings (N = 50, dim = 30 (f7: 2), t_max = 500), mean and std over runs.
+
+Run r of every optimizer on every function uses seed r. Besides the table: Fig. 3 (linear against
+sigmoid a(k)) and the mean convergence curves (log scale, f - f_min) as PNGs under --out.
+"""
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+import numpy as np
+
+from services.bench.report import Progress, print_table, write_json
+
+ALGORITHMS = ("gwo", "gwo1", "gwo2", "gsgwo", "pso")
+
+# The paper's Table 3 (mean, std) read from the extracted text: every mantissa has the form d.dd,
+# so "1.46 x 10-302.68" splits as 1.46e-30 | 2.68..., and each row must give six columns
+# (GWO, IGWO, FMGWO, GWO1, GWO2, GSGWO). We keep GWO, GWO1, GWO2, GSGWO; the paper has no PSO.
+PAPER_TABLE3 = {
+    "f1": {"gwo": (1.25e-58, 1.16e-58), "gwo1": (0.0, 0.0), "gwo2": (1.47e-105, 1.36e-105), "gsgwo": (0.0, 0.0)},
+    "f2": {"gwo": (1.46e-30, 1.55e-30), "gwo1": (1.56e-300, 1.82e-300), "gwo2": (2.49e-60, 1.77e-60),
+           "gsgwo": (1.46e-315, 1.83e-315)},
+    "f3": {"gwo": (2.96e-40, 2.87e-40), "gwo1": (0.0, 0.0), "gwo2": (3.55e-70, 2.93e-70), "gsgwo": (0.0, 0.0)},
+    "f4": {"gwo": (1.24e-35, 1.67e-35), "gwo1": (1.67e-267, 2.45e-267), "gwo2": (2.33e-62, 1.73e-62),
+           "gsgwo": (1.41e-298, 1.23e-298)},
+    "f5": {"gwo": (0.0, 0.0), "gwo1": (0.0, 0.0), "gwo2": (0.0, 0.0), "gsgwo": (0.0, 0.0)},
+    "f6": {"gwo": (1.73e-14, 1.62e-14), "gwo1": (1.55e-14, 2.13e-14), "gwo2": (1.72e-12, 1.43e-12),
+           "gsgwo": (1.55e-15, 1.32e-15)},
+    "f7": {"gwo": (-1.031, 0.0), "gwo1": (-1.032, 0.001), "gwo2": (-1.030, 0.01), "gsgwo": (-1.021, 0.001)},
+}
+COLUMNS = ["function", "algorithm", "mean", "std", "best", "evals", "paper_mean", "paper_std"]
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--runs", type=int, default=50, help="runs per optimizer and function (default 50)")
+    p.add_argument("--iterations", type=int, default=500, help="t_max (default 500, Table 2)")
+    p.add_argument("--population", type=int, default=50, help="N (default 50, Table 2)")
+    p.add_argument("--functions", default="f1,f2,f3,f4,f5,f6,f7", help="comma-separated subset")
+    p.add_argument("--out", default="logs/bench", help="folder for JSON and PNGs (default logs/bench)")
+    p.add_argument("--no-plot", action="store_true", help="skip the PNGs")
+
+
+def run_table(keys, runs: int, iterations: int, population: int) -> dict:
+    """{function: {algorithm: {"costs": [...], "curve": mean curve, "evals": mean evaluations}}}."""
+    from services.planner.optimizers import optimize
+    from services.planner.testfunctions import FUNCTIONS
+
+    out: dict = {}
+    bar = Progress(len(keys) * runs * len(ALGORITHMS), "functions")
+    for key in keys:
+        fn = FUNCTIONS[key]
+        lower, upper = fn.bounds
+        out[key] = {}
+        for alg in ALGORITHMS:
+            costs, curves, evals = [], [], []
+            for seed in range(runs):
+                r = optimize(alg, fn.fn, lower, upper, population, iterations, np.random.default_rng(seed))
+                costs.append(r.cost)
+                curves.append(r.curve)
+                evals.append(r.evaluations)
+                bar.step(note=f"{key} {alg}")
+            out[key][alg] = {"costs": costs, "curve": np.mean(curves, axis=0), "evals": float(np.mean(evals))}
+    return out
+
+
+def plot_factor(path: Path, iterations: int) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from services.planner.optimizers import linear_factor, sigmoid_factor
+
+    k = np.arange(iterations + 1)
+    fig, ax = plt.subplots(figsize=(6, 4))
+    ax.plot(k, [linear_factor(i, iterations) for i in k], label="GWO: linear")
+    ax.plot(k, [sigmoid_factor(i, iterations) for i in k], label="GSGWO: sigmoid (8), Smax = 20")
+    ax.axhline(1.0, color="grey", lw=0.6, ls=":")
+    ax.set(xlabel="iteration k", ylabel="convergence factor a", title="Fig. 3: convergence factors")
+    ax.legend()
+    fig.savefig(path, dpi=120, bbox_inches="tight")
+    plt.close(fig)
+
+
+def plot_curves(path: Path, table: dict) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from services.planner.testfunctions import FUNCTIONS
+
+    keys = list(table)
+    cols = min(4, len(keys))
+    rows = -(-len(keys) // cols)
+    fig, axes = plt.subplots(rows, cols, figsize=(4 * cols, 3.2 * rows), squeeze=False)
+    for ax, key in zip(axes.ravel(), keys):
+        fmin = FUNCTIONS[key].minimum if key == "f7" else 0.0
+        floor = 1e-6 if key == "f7" else 1e-300  # f7's minimum is known to 4 digits only
+        for alg, v in table[key].items():
+            ax.plot(np.maximum(v["curve"] - fmin, floor), label=alg)
+        ax.set_yscale("log")
+        ax.set_title(f"{key} {FUNCTIONS[key].name}", fontsize=9)
+        ax.set_xlabel("iteration", fontsize=8)
+    for ax in axes.ravel()[len(keys):]:
+        ax.axis("off")
+    axes[0, 0].legend(fontsize=7)
+    fig.suptitle("mean best-so-far f - f_min (log)")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def main(args: argparse.Namespace) -> int:
+    from services.errors import InputError
+    from services.planner.testfunctions import FUNCTIONS
+
+    keys = [k.strip() for k in args.functions.split(",") if k.strip()]
+    for k in keys:
+        if k not in FUNCTIONS:
+            raise InputError(f"unknown function {k!r} (f1 .. f7)", field="--functions")
+    for name in ("runs", "iterations", "population"):
+        if getattr(args, name) < (4 if name == "population" else 1):
+            raise InputError(f"too small: {getattr(args, name)}", field=f"--{name}")
+    table = run_table(keys, args.runs, args.iterations, args.population)
+    rows = []
+    for key in keys:
+        for alg, v in table[key].items():
+            c = np.array(v["costs"])
+            paper = PAPER_TABLE3[key].get(alg)
+            rows.append({"function": key, "algorithm": alg, "mean": float(c.mean()), "std": float(c.std(ddof=1)) if len(c) > 1 else 0.0,
+                         "best": float(c.min()), "evals": v["evals"],
+                         "paper_mean": paper[0] if paper else "n/a", "paper_std": paper[1] if paper else "n/a"})
+    print_table(rows, COLUMNS, title=(
+        f"Table 3: {args.runs} runs, N={args.population}, t_max={args.iterations}, dim 30 (f7: 2); "
+        "f6 on [-32, 32]. Paper columns from its Table 3 (no PSO there)."))
+    out = Path(args.out)
+    payload = {"runs": args.runs, "iterations": args.iterations, "population": args.population, "rows": rows,
+               "curves": {k: {a: v["curve"].tolist() for a, v in t.items()} for k, t in table.items()}}
+    path = write_json("functions", payload, out)
+    print(f"written {path}")
+    if not args.no_plot:
+        stem = path.with_suffix("")
+        plot_factor(Path(f"{stem}-factor.png"), args.iterations)
+        plot_curves(Path(f"{stem}-curves.png"), table)
+        print(f"written {stem}-factor.png, {stem}-curves.png")
+    return 0

@@ -1,0 +1,40 @@
+"""Perf part `plan`: one global plan (W = 5, N = 20, K = 100) on paper-s1's 12 m x 12 m map at 0.05 m.
+
+The clearance field is computed once per map and cached, so it is timed apart ("map prepare"),
+as the planner service pays it once per `map` message, not per plan. Target: a plan < 100 ms.
+"""
+from __future__ import annotations
+
+import time
+
+from services.bench.report import percentiles
+
+
+def measure(quick: bool) -> list[dict]:
+    from services.mapserver.raster import rasterize
+    from services.planner import pathcost
+    from services.planner.core import PlannerConfig, create_plan
+    from sim2d.scenario import load_scenario
+
+    scenario = load_scenario("paper-s1")
+    grid = rasterize(scenario, 0.05)
+    config = PlannerConfig(robot_radius_m=scenario.robot.radius_m)
+    t0 = time.perf_counter()
+    pathcost.clearance_field(grid)
+    pathcost.free_labels(grid, config.inflation_m)
+    prepare_ms = (time.perf_counter() - t0) * 1e3
+    rows = [{"metric": f"map prepare {grid.width}x{grid.height} (distance field + labels, once per map)",
+             "value": round(prepare_ms, 2), "unit": "ms", "target": "", "note": "cached by map content"}]
+    samples = 5 if quick else 40
+    start, goal = scenario.robot.start, scenario.robot.goal
+    for planner in ("gsgwo", "gwo", "pso"):
+        times = []
+        for seed in range(samples):
+            t = time.perf_counter()
+            create_plan(grid, start, goal, planner, seed, config)
+            times.append(time.perf_counter() - t)
+        p = percentiles(times, scale=1e3)
+        rows.append({"metric": f"plan {planner} W5 N20 K100", "median": round(p["median"], 2),
+                     "p99": round(p["p99"], 2), "unit": "ms", "target": "< 100 ms" if planner == "gsgwo" else "",
+                     "note": f"{samples} seeds; p99 includes restarts when the first run ends infeasible"})
+    return rows
