@@ -77,7 +77,7 @@ def read_pgm(path: Path) -> np.ndarray:
     return img * (255.0 / maxval)
 
 
-def _read_image(path: Path) -> np.ndarray:
+def _read_image(path: Path, yaml_src: str) -> np.ndarray:
     if path.suffix.lower() in (".pgm", ".pnm"):
         return read_pgm(path)
     if path.suffix.lower() == ".png":
@@ -90,7 +90,7 @@ def _read_image(path: Path) -> np.ndarray:
         if img.ndim == 3:
             img = img[..., :3].mean(axis=2)
         return img * (255.0 if img.dtype.kind == "f" else 1.0)
-    raise InputError(f"unsupported image type {path.suffix!r} (PGM or PNG)", source=str(path), field="image")
+    raise InputError(f"unsupported image type {path.suffix!r} (PGM or PNG)", source=yaml_src, field="image")
 
 
 def load_map(yaml_path: str | Path) -> Grid:
@@ -122,7 +122,7 @@ def load_map(yaml_path: str | Path) -> Grid:
     if negate not in (0, 1):
         raise InputError(f"must be 0 or 1, got {negate!r}", source=src, field="negate")
     image = Path(str(doc["image"]))
-    img = _read_image(image if image.is_absolute() else yaml_path.parent / image)
+    img = _read_image(image if image.is_absolute() else yaml_path.parent / image, src)
     p = img / 255.0 if negate else (255.0 - img) / 255.0
     data = np.full(img.shape, -1, dtype=np.int8)
     data[p > occ_t] = 100
@@ -132,7 +132,8 @@ def load_map(yaml_path: str | Path) -> Grid:
 
 
 def save_map(grid: Grid, yaml_path: str | Path, image_name: str | None = None) -> Path:
-    """Write a Grid as map_server files (map_saver's values: free 254, occupied 0, unknown 205)."""
+    """Write a Grid as map_server files: ROS map_saver's pixels (free 254, occupied 0, unknown 205) and
+    thresholds (occupied 0.65, free 0.196: unknown, p = 50/255, lands just above free_thresh)."""
     yaml_path = Path(yaml_path)
     image_name = image_name or yaml_path.with_suffix(".pgm").name
     occ = grid.data >= 50
@@ -146,6 +147,6 @@ def save_map(grid: Grid, yaml_path: str | Path, image_name: str | None = None) -
     ox, oy = grid.origin
     yaml_path.write_text(
         f"image: {image_name}\nmode: trinary\nresolution: {grid.resolution_m!r}\n"
-        f"origin: [{ox!r}, {oy!r}, 0.0]\nnegate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.25\n")
+        f"origin: [{ox!r}, {oy!r}, 0.0]\nnegate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n")
     return yaml_path
 
