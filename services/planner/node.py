@@ -1,0 +1,65 @@
+"""`wolfnav planner`: the global planner as a bus service (a thin node over PlannerHandler).
+
+Subscribes map, odom, goal_pose, controller/status; publishes plan and planner/status (both
+latched) and rosout. All logic is in services/planner/handler.py.
+"""
+from __future__ import annotations
+
+import argparse
+
+from services import topics
+from services.bus.node import Node
+from services.bus.service import add_service_arguments, run_service
+from services.errors import InputError
+from services.planner.core import PLANNERS, get_planner
+from services.planner.handler import PlannerHandler
+
+SERVICE = "planner"
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--planner", choices=sorted(PLANNERS), default="gsgwo", help="optimizer (default gsgwo)")
+    p.add_argument("--seed", type=int, default=0, help="base seed; plan attempt i uses a seed derived from it and i")
+    p.add_argument("--waypoints", type=int, default=5, metavar="W", help="intermediate path nodes (default 5)")
+    p.add_argument("--population", type=int, default=20, metavar="N", help="pack size (default 20)")
+    p.add_argument("--iterations", type=int, default=100, metavar="K", help="iterations (default 100)")
+    robot = p.add_mutually_exclusive_group()
+    robot.add_argument("--robot-radius", type=float, metavar="R", help="robot radius in m (default 0.2)")
+    robot.add_argument("--scenario", metavar="SCENARIO", help="take the robot radius from this scenario")
+    add_service_arguments(p)
+
+
+def make_handler(args: argparse.Namespace) -> PlannerHandler:
+    """The handler the options describe; InputError on a bad value."""
+    for name, low in (("waypoints", 1), ("population", 4), ("iterations", 1)):
+        if getattr(args, name) < low:
+            raise InputError(f"must be >= {low}, got {getattr(args, name)}", field=f"--{name}")
+    radius = 0.2
+    if args.scenario:
+        from sim2d.scenario import load_scenario  # raises InputError naming the file and field
+        radius = load_scenario(args.scenario).robot.radius_m
+    elif args.robot_radius is not None:
+        if not 0.0 < args.robot_radius < 100.0:
+            raise InputError(f"must be a positive length in m, got {args.robot_radius}", field="--robot-radius")
+        radius = args.robot_radius
+    planner = get_planner(args.planner, waypoints=args.waypoints, population=args.population,
+                          iterations=args.iterations, robot_radius_m=radius)
+    return PlannerHandler(planner, seed=args.seed, name=SERVICE)
+
+
+def serve(node: Node, handler: PlannerHandler) -> int:
+    pubs = {key: node.publisher(key) for key in topics.publishes(SERVICE)}
+    for key in topics.subscribes(SERVICE):
+        node.subscribe(key)
+    while not node.stop.is_set():
+        event = node.next_event(timeout_s=0.5)
+        if event is None:
+            continue
+        for key, msg in handler.handle(event.key, event.msg):
+            pubs[key].put(msg)
+    return 0
+
+
+def main(args: argparse.Namespace) -> int:
+    handler = make_handler(args)  # bad options fail before any session opens
+    return run_service(SERVICE, args, lambda node: serve(node, handler))
