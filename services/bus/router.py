@@ -16,12 +16,14 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def main(args: argparse.Namespace) -> int:
-    if not args.listen:
+    import os
+    if not args.listen and not (args.zenoh_config or os.environ.get("WOLFNAV_ZENOH_CONFIG")):
         args.listen = [DEFAULT_ROUTER]
 
     def loop(node) -> int:
         import logging
-        logging.getLogger("wolfnav.router").info("routing on %s", ", ".join(args.listen))
+        where = ", ".join(args.listen) if args.listen else f"the endpoints of {args.zenoh_config}"
+        logging.getLogger("wolfnav.router").info("routing on %s", where)
         node.stop.wait()
         return 0
 

@@ -1,0 +1,139 @@
+"""Real zenoh sessions in separate OS processes over loopback."""
+import json
+import threading
+import time
+
+import pytest
+
+from schemas import codec
+from services import topics
+from services.bus.probe import sample_message
+from tests.procs import spawn, stop, kill, wolfnav_cmd
+
+pytestmark = pytest.mark.process
+
+import subprocess, sys, os  # noqa: E402
+
+
+def probe(args, endpoint, **kw):
+    env = dict(os.environ, WOLFNAV_CONNECT=endpoint, PYTHONUNBUFFERED="1")
+    env.pop("WOLFNAV_LISTEN", None)
+    return subprocess.Popen([sys.executable, "-m", "services.bus.probe", *args], env=env,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, start_new_session=True, text=True, **kw)
+
+
+def last_json(text: str) -> dict:
+    return json.loads([line for line in text.splitlines() if line.startswith("{")][-1])
+
+
+def test_two_processes_exchange_typed_messages_and_a_third_sees_every_key(router, bus):
+    keys = list(topics.TOPICS)
+    # The test process is the third: subscribed to ** it must see every key.
+    seen: dict[str, int] = {}
+    all_seen = threading.Event()
+    watcher = bus("watcher", strict=False)
+
+    def on_any(key, payload, recv_ns):
+        if key.startswith("echo/"):
+            return
+        seen[key] = seen.get(key, 0) + 1
+        if set(keys) <= set(seen):
+            all_seen.set()
+
+    watcher.subscribe_raw("**", on_any, history=False)
+    # Process 2 decodes every table key and answers each valid message on echo/<key>.
+    echo = probe(["echo"], router)
+    got: dict[str, list] = {}
+    got_all = threading.Event()
+
+    def on_echo(key, payload, recv_ns):
+        k = key[len("echo/"):]
+        got.setdefault(k, []).append(codec.decode(topics.type_of(k), payload))
+        if all(len(got.get(x, [])) >= 3 for x in keys):
+            got_all.set()
+
+    watcher.subscribe_raw("echo/**", on_echo, history=False)
+    assert not watcher.wait_for(["probe-echo"], 15), "echo process never came alive"
+    # Process 1 publishes three typed messages on every key.
+    pub = probe(["pub", "--count", "3", *keys], router)
+    out, err = pub.communicate(timeout=30)
+    assert pub.returncode == 0, err
+    assert got_all.wait(15), f"echo missing {[k for k in keys if len(got.get(k, [])) < 3]}"
+    assert all_seen.wait(5), f"** subscriber missed {set(keys) - set(seen)}"
+    for k in keys:
+        assert codec.encode(topics.type_of(k), got[k][2]) == codec.encode(topics.type_of(k), sample_message(k, 2))
+    stop(echo)
+
+
+def test_sigkill_drops_liveliness_within_a_second(router, bus):
+    watcher = bus("watcher", strict=False)
+    events = []
+    changed = threading.Event()
+
+    def on_alive(service, alive):
+        events.append((service, alive, time.monotonic()))
+        changed.set()
+
+    watcher.watch_alive(on_alive)
+    holder = probe(["hold", "sim"], router)
+    deadline = time.monotonic() + 15
+    while not any(s == "sim" and a for s, a, _ in events) and time.monotonic() < deadline:
+        changed.wait(0.1); changed.clear()
+    assert any(s == "sim" and a for s, a, _ in events), "token never appeared"
+    t_kill = time.monotonic()
+    kill(holder)
+    deadline = t_kill + 5
+    while not any(s == "sim" and not a for s, a, _ in events) and time.monotonic() < deadline:
+        changed.wait(0.05); changed.clear()
+    gone = [t for s, a, t in events if s == "sim" and not a]
+    assert gone, "token never disappeared"
+    assert gone[0] - t_kill < 1.0
+
+
+def test_garbage_on_every_key_leaves_the_receiver_running_and_publishing(router, bus):
+    tester = bus("tester", strict=False)
+    echoed = []
+    echoed_ev = threading.Event()
+
+    def on_echo(key, payload, recv_ns):
+        echoed.append(key)
+        echoed_ev.set()
+
+    tester.subscribe_raw("echo/**", on_echo, history=False)
+    echo = probe(["echo"], router)
+    assert not tester.wait_for(["probe-echo"], 15)
+    pubs = {k: tester.raw_publisher(k) for k in topics.TOPICS}
+    for p in pubs.values():
+        deadline = time.monotonic() + 5
+        while not p.matching_status.matching and time.monotonic() < deadline:
+            time.sleep(0.01)
+    bad_nan = sample_message("cmd_vel", 0)
+    bad_nan.twist.linear.x = float("nan")
+    garbage = [b"", b"\xff" * 3, b"\x00\x01\x00\x00" + b"\xde\xad\xbe\xef" * 5,
+               codec.encode("geometry_msgs/msg/TwistStamped", bad_nan)]
+    for k, p in pubs.items():
+        for g in garbage:
+            p.put(g)
+    # Still alive and still publishing: a valid message on each key comes back.
+    for k, p in pubs.items():
+        p.put(codec.encode(topics.type_of(k), sample_message(k, 1)))
+    deadline = time.monotonic() + 15
+    while len(set(echoed)) < len(pubs) and time.monotonic() < deadline:
+        echoed_ev.wait(0.1); echoed_ev.clear()
+    assert {f"echo/{k}" for k in pubs} <= set(echoed)
+    assert echo.poll() is None
+    assert stop(echo) == 0  # SIGINT: clean exit 0
+    out = last_json(echo.stdout.read())
+    for k in topics.TOPICS:
+        assert out["dropped"].get(k, 0) >= 3, k  # every garbage payload counted (NaN one only fails on cmd_vel-shaped types)
+        assert out["received"].get(k, 0) >= 1
+
+
+def test_service_exits_zero_on_sigterm(router):
+    import signal
+    proc = spawn(["router", "--listen", "tcp/127.0.0.1:0"], router)
+    # Wait until it logs that it routes (i.e. is up), then SIGTERM.
+    line = proc.stderr.readline().decode()
+    assert "routing" in line
+    os.killpg(proc.pid, signal.SIGTERM)
+    assert proc.wait(10) == 0

@@ -1,0 +1,123 @@
+"""TLS and mutual TLS through --zenoh-config: our own CA, a router on tls/127.0.0.1, two good
+clients exchange messages, a client without a valid certificate is refused."""
+import datetime as dt
+import ipaddress
+import json
+import threading
+
+import pytest
+from cryptography import x509
+from cryptography.hazmat.primitives import hashes, serialization
+from cryptography.hazmat.primitives.asymmetric import ec
+from cryptography.x509.oid import ExtendedKeyUsageOID, NameOID
+
+from schemas import messages as m
+from services.bus import BusOptions, Node
+from tests.procs import free_port, spawn, stop, wait_port
+
+pytestmark = pytest.mark.process
+
+
+def _name(cn):
+    return x509.Name([x509.NameAttribute(NameOID.COMMON_NAME, cn)])
+
+
+def make_ca(cn):
+    key = ec.generate_private_key(ec.SECP256R1())
+    now = dt.datetime.now(dt.timezone.utc)
+    cert = (x509.CertificateBuilder().subject_name(_name(cn)).issuer_name(_name(cn)).public_key(key.public_key())
+            .serial_number(x509.random_serial_number()).not_valid_before(now - dt.timedelta(hours=1))
+            .not_valid_after(now + dt.timedelta(days=1))
+            .add_extension(x509.BasicConstraints(ca=True, path_length=None), critical=True)
+            .sign(key, hashes.SHA256()))
+    return key, cert
+
+
+def make_leaf(cn, ca_key, ca_cert):
+    key = ec.generate_private_key(ec.SECP256R1())
+    now = dt.datetime.now(dt.timezone.utc)
+    cert = (x509.CertificateBuilder().subject_name(_name(cn)).issuer_name(ca_cert.subject).public_key(key.public_key())
+            .serial_number(x509.random_serial_number()).not_valid_before(now - dt.timedelta(hours=1))
+            .not_valid_after(now + dt.timedelta(days=1))
+            .add_extension(x509.SubjectAlternativeName([x509.DNSName("localhost"),
+                                                        x509.IPAddress(ipaddress.ip_address("127.0.0.1"))]), critical=False)
+            .add_extension(x509.ExtendedKeyUsage([ExtendedKeyUsageOID.SERVER_AUTH, ExtendedKeyUsageOID.CLIENT_AUTH]), critical=False)
+            .add_extension(x509.BasicConstraints(ca=False, path_length=None), critical=True)
+            .sign(ca_key, hashes.SHA256()))
+    return key, cert
+
+
+def write_pair(dir_, name, key, cert):
+    kp, cp = dir_ / f"{name}.key", dir_ / f"{name}.pem"
+    kp.write_bytes(key.private_bytes(serialization.Encoding.PEM, serialization.PrivateFormat.PKCS8,
+                                     serialization.NoEncryption()))
+    cp.write_bytes(cert.public_bytes(serialization.Encoding.PEM))
+    return str(kp), str(cp)
+
+
+@pytest.fixture
+def pki(tmp_path):
+    ca_key, ca_cert = make_ca("wolfnav test CA")
+    (tmp_path / "ca.pem").write_bytes(ca_cert.public_bytes(serialization.Encoding.PEM))
+    files = {"ca": str(tmp_path / "ca.pem")}
+    for name in ("router", "alice", "bob"):
+        files[name] = write_pair(tmp_path, name, *make_leaf(name, ca_key, ca_cert))
+    rogue_key, rogue_ca = make_ca("rogue CA")
+    files["mallory"] = write_pair(tmp_path, "mallory", *make_leaf("mallory", rogue_key, rogue_ca))
+    return tmp_path, files
+
+
+def router_config(path, files, port):
+    key, cert = files["router"]
+    path.write_text(json.dumps({
+        "mode": "router",
+        "listen": {"endpoints": [f"tls/127.0.0.1:{port}"]},
+        "scouting": {"multicast": {"enabled": False}},
+        "transport": {"link": {"tls": {"root_ca_certificate": files["ca"], "listen_private_key": key,
+                                       "listen_certificate": cert, "enable_mtls": True}}},
+    }))
+    return str(path)
+
+
+def client_config(path, files, who, port):
+    tls = {"root_ca_certificate": files["ca"]}
+    if who:
+        key, cert = files[who]
+        tls.update(connect_private_key=key, connect_certificate=cert, enable_mtls=True)
+    path.write_text(json.dumps({
+        "mode": "client",
+        "connect": {"endpoints": [f"tls/127.0.0.1:{port}"]},
+        "scouting": {"multicast": {"enabled": False}},
+        "timestamping": {"enabled": True},
+        "transport": {"link": {"tls": tls}},
+    }))
+    return str(path)
+
+
+def test_mutual_tls_passes_messages_and_refuses_bad_clients(pki):
+    tmp, files = pki
+    port = free_port()
+    router = spawn(["router", "--zenoh-config", router_config(tmp / "router.json5", files, port)])
+    try:
+        wait_port(port)
+        alice = Node("controller", BusOptions(zenoh_config=client_config(tmp / "alice.json5", files, "alice", port)))
+        bob = Node("sim", BusOptions(zenoh_config=client_config(tmp / "bob.json5", files, "bob", port)))
+        try:
+            got = []
+            ev = threading.Event()
+            bob.subscribe("cmd_vel", lambda e: (got.append(e.msg), ev.set()))
+            pub = alice.publisher("cmd_vel")
+            assert pub.wait_matched(10)
+            pub.put(m.twist_stamped(3.5, 0.7, -0.1))
+            assert ev.wait(10)
+            assert got[0].twist.linear.x == 0.7 and got[0].header.stamp.sec == 3
+            # A certificate from another CA, or none at all, is refused at the handshake.
+            for who in ("mallory", None):
+                conf = client_config(tmp / f"bad-{who}.json5", files, who, port)
+                with pytest.raises(Exception, match="(?i)unable to connect|tls|handshake|certificate"):
+                    Node("planner", BusOptions(zenoh_config=conf))
+        finally:
+            alice.close()
+            bob.close()
+    finally:
+        assert stop(router) == 0
