@@ -30,7 +30,7 @@ PAPER_TABLE3 = {
            "gsgwo": (1.55e-15, 1.32e-15)},
     "f7": {"gwo": (-1.031, 0.0), "gwo1": (-1.032, 0.001), "gwo2": (-1.030, 0.01), "gsgwo": (-1.021, 0.001)},
 }
-COLUMNS = ["function", "algorithm", "mean", "std", "best", "evals", "paper_mean", "paper_std"]
+COLUMNS = ["function", "algorithm", "mean", "std", "median", "best", "worst", "evals", "paper_mean", "paper_std"]
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
@@ -97,10 +97,9 @@ def plot_curves(path: Path, table: dict) -> None:
     rows = -(-len(keys) // cols)
     fig, axes = plt.subplots(rows, cols, figsize=(4 * cols, 3.2 * rows), squeeze=False)
     for ax, key in zip(axes.ravel(), keys):
-        fmin = FUNCTIONS[key].minimum if key == "f7" else 0.0
-        floor = 1e-6 if key == "f7" else 1e-300  # f7's minimum is known to 4 digits only
+        fmin = FUNCTIONS[key].minimum
         for alg, v in table[key].items():
-            ax.plot(np.maximum(v["curve"] - fmin, floor), label=alg)
+            ax.plot(np.maximum(v["curve"] - fmin, 1e-300 if fmin == 0 else 1e-16), label=alg)
         ax.set_yscale("log")
         ax.set_title(f"{key} {FUNCTIONS[key].name}", fontsize=9)
         ax.set_xlabel("iteration", fontsize=8)
@@ -131,7 +130,8 @@ def main(args: argparse.Namespace) -> int:
             c = np.array(v["costs"])
             paper = PAPER_TABLE3[key].get(alg)
             rows.append({"function": key, "algorithm": alg, "mean": float(c.mean()), "std": float(c.std(ddof=1)) if len(c) > 1 else 0.0,
-                         "best": float(c.min()), "evals": v["evals"],
+                         "median": float(np.median(c)), "best": float(c.min()), "worst": float(c.max()),
+                         "evals": v["evals"], "costs": [float(x) for x in c],
                          "paper_mean": paper[0] if paper else "n/a", "paper_std": paper[1] if paper else "n/a"})
     print_table(rows, COLUMNS, title=(
         f"Table 3: {args.runs} runs, N={args.population}, t_max={args.iterations}, dim 30 (f7: 2); "

@@ -3,7 +3,8 @@
     result = create_plan(grid, start, goal, "gsgwo", seed=0)
 
 A path is W intermediate waypoints between start and goal; the optimizer (gsgwo, gwo or pso, see
-`PLANNERS`) searches the 2W coordinates inside the map's box for the least `PathCost`. The steps:
+`PLANNERS`) searches the 2W coordinates inside the map's box for the least `PathCost`, expressed
+as offsets from W points on the straight line (`PlannerConfig.relative`; why: README.md). The steps:
 
 1. checks, each with its reason: `no_map`, `start_occupied`, `goal_occupied` (outside the map or
    closer than r_infl = robot radius + margin to an obstacle), `unreachable` (start and goal in

@@ -70,5 +70,5 @@ FUNCTIONS: dict[str, TestFunction] = {f.key: f for f in (
     TestFunction("f4", "Schwefel 2.21", schwefel_2_21, 30, 100.0, 0.0),
     TestFunction("f5", "Rastrigin", rastrigin, 30, 5.12, 0.0),
     TestFunction("f6", "Ackley", ackley, 30, 32.0, 0.0),
-    TestFunction("f7", "Six-hump camel back", six_hump_camel, 2, 5.0, -1.0316),
+    TestFunction("f7", "Six-hump camel back", six_hump_camel, 2, 5.0, -1.031628453489877),
 )}
