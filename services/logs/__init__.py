@@ -1,0 +1,1 @@
+"""Reading wolfnav's MCAP recordings, shared by report, replay and view (services.logs.reader)."""

@@ -1,0 +1,73 @@
+"""The recorder's logic without zenoh: validate, write, count, flush on time.
+
+    rec = Recorder(LogWriter(path, namespace))
+    rec.on_message(key, payload, log_time_ns)    # in the service loop, never in a zenoh callback
+    rec.tick(now_ns)                             # closes the chunk once flush_period_s has passed
+    rec.finish()                                 # counts into the file's metadata, summary, index
+
+A payload whose key is in the topic table is checked with the codec (structure only: NaN/inf
+are recorded as sent) and goes on the raw channel when it does not decode, so the typed
+channels stay readable by every ros2 tool. Nothing is dropped.
+"""
+from __future__ import annotations
+
+from collections import Counter
+
+from schemas import codec
+from services import topics
+from services.recorder.writer import LogWriter
+
+
+class Recorder:
+    def __init__(self, writer: LogWriter, flush_period_s: float = 0.5, validate: bool = True):
+        self.writer = writer
+        self.flush_period_ns = int(flush_period_s * 1e9)
+        self.validate = validate
+        self.received: Counter[str] = Counter()  # counted by the node as messages arrive
+        self.written: Counter[str] = Counter()
+        self.invalid: Counter[str] = Counter()
+        self._last_flush_ns: int | None = None
+        self._dirty = False
+
+    def on_message(self, key: str, payload: bytes, log_time_ns: int) -> None:
+        typed = True
+        t = topics.TOPICS.get(key)
+        if self.validate and t is not None:
+            try:
+                codec.decode(t.type, payload, check_finite=False)
+            except codec.DecodeError:
+                typed = False
+                self.invalid[key] += 1
+        self.writer.write(key, payload, log_time_ns, typed=typed)
+        self.written[key] += 1
+        self._dirty = True
+
+    def tick(self, now_ns: int) -> bool:
+        """Flush when flush_period_s has passed since the last flush; returns whether it did."""
+        if self._last_flush_ns is None:
+            self._last_flush_ns = now_ns
+        if self._dirty and now_ns - self._last_flush_ns >= self.flush_period_ns:
+            self.writer.flush()
+            self._last_flush_ns = now_ns
+            self._dirty = False
+            return True
+        return False
+
+    def counts(self) -> dict[str, str]:
+        """received/written/invalid per key, as MCAP metadata strings."""
+        out = {}
+        for key in sorted(set(self.received) | set(self.written)):
+            out[f"received/{key}"] = str(self.received[key])
+            out[f"written/{key}"] = str(self.written[key])
+            if self.invalid[key]:
+                out[f"invalid/{key}"] = str(self.invalid[key])
+        out["received"] = str(sum(self.received.values()))
+        out["written"] = str(sum(self.written.values()))
+        return out
+
+    def mismatched(self) -> list[str]:
+        """Keys whose received and written counts differ (none, unless something is broken)."""
+        return [k for k in set(self.received) | set(self.written) if self.received[k] != self.written[k]]
+
+    def finish(self) -> None:
+        self.writer.finish(self.counts())

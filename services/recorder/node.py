@@ -1,0 +1,105 @@
+"""`wolfnav recorder`: every key under the namespace into MCAP (CONTRACT §4).
+
+zenoh's callback only stamps and queues (an unbounded queue: nothing is dropped, memory absorbs
+bursts); the service loop writes, flushes every `--flush-s` (default 0.5 s, so a SIGKILL loses
+at most that much) and, on SIGINT/SIGTERM, drains the queue, writes the per-key counts as
+metadata, the summary and the index, logs the counts and exits 0.
+"""
+from __future__ import annotations
+
+import argparse
+import datetime as _dt
+import logging
+import os
+import queue
+import threading
+import time
+
+from services.bus.node import Node
+from services.bus.service import add_service_arguments, run_service
+from services.errors import InputError
+from services.recorder.core import Recorder
+from services.recorder.writer import LogWriter
+
+log = logging.getLogger("wolfnav.recorder")
+
+
+def default_path(prefix: str = "") -> str:
+    stamp = _dt.datetime.now(_dt.timezone.utc).strftime("%Y%m%dT%H%M%SZ")
+    return os.path.join("logs", f"{prefix}{stamp}.mcap")
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("-o", "--output", metavar="PATH", help="the MCAP file (default logs/<UTC time>.mcap)")
+    p.add_argument("--flush-s", type=float, default=0.5, metavar="S",
+                   help="close the current chunk at least this often [s] (default 0.5)")
+    p.add_argument("--meta", action="append", default=[], metavar="KEY=VALUE",
+                   help="extra metadata for the file (e.g. scenario=paper-dyn-1 robot_radius_m=0.2), repeatable")
+    add_service_arguments(p)
+
+
+def parse_meta(items: list[str]) -> dict[str, str]:
+    out = {}
+    for item in items:
+        key, sep, value = item.partition("=")
+        if not sep or not key:
+            raise InputError(f"{item!r} is not KEY=VALUE", field="--meta")
+        out[key] = value
+    return out
+
+
+def record(node: Node, path: str, flush_s: float, meta: dict[str, str]) -> int:
+    wall_minus_mono = time.time_ns() - time.monotonic_ns()  # log_time: wall clock at arrival
+    inbox: "queue.SimpleQueue[tuple[str, bytes, int]]" = queue.SimpleQueue()
+    try:
+        writer = LogWriter(path, node.namespace, {"recorder.start_ns": str(time.time_ns()), **meta})
+    except OSError as exc:
+        raise InputError(exc.strerror or str(exc), source=path, field="--output") from None
+    rec = Recorder(writer, flush_s)
+    gate = threading.Lock()  # zenoh may call from several threads; and nothing counts after closing
+    closing = False
+
+    def on_raw(key: str, payload: bytes, recv_ns: int) -> None:
+        with gate:
+            if closing:
+                return
+            rec.received[key] += 1
+            inbox.put((key, payload, recv_ns + wall_minus_mono))
+
+    node.subscribe_raw("**", on_raw, history=True)
+    log.info("recording %s into %s", f"{node.namespace}/**" if node.namespace else "**", path)
+    while not node.stop.is_set():
+        try:
+            item = inbox.get(timeout=0.05)
+        except queue.Empty:
+            item = None
+        if item is not None:
+            rec.on_message(*item)
+        rec.tick(time.monotonic_ns())
+    # stopping: nothing more is taken; whatever is still queued goes in
+    with gate:
+        closing = True
+    while True:
+        try:
+            rec.on_message(*inbox.get_nowait())
+        except queue.Empty:
+            break
+    rec.finish()
+    counts = ", ".join(f"{k} {rec.received[k]}/{rec.written[k]}" for k in sorted(rec.written))
+    log.info("finished %s: received/written per key: %s", path, counts or "nothing")
+    bad = rec.mismatched()
+    if bad:
+        log.error("received and written differ for %s", ", ".join(sorted(bad)))
+        return 1
+    return 0
+
+
+def main(args: argparse.Namespace) -> int:
+    path = args.output or default_path()
+    if not args.flush_s > 0:
+        raise InputError(f"must be > 0, got {args.flush_s}", field="--flush-s")
+    meta = parse_meta(args.meta)
+    folder = os.path.dirname(path)
+    if folder:
+        os.makedirs(folder, exist_ok=True)
+    return run_service("recorder", args, lambda node: record(node, path, args.flush_s, meta))

@@ -1,0 +1,92 @@
+"""The run's figure, like the paper's: map, obstacles, global plan(s), driven trajectory (matplotlib, Agg).
+
+Static obstacles (a marker that never moves over the log) are drawn as their shapes; moving ones
+as their track (dashed) with their last position as the shape. Every plan is drawn thin, the last
+one bold; the trajectory is the odom positions.
+"""
+from __future__ import annotations
+
+import math
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+from matplotlib import patches  # noqa: E402
+import numpy as np  # noqa: E402
+
+from schemas import messages as m  # noqa: E402
+from services.logs.reader import Log  # noqa: E402
+from services.report.metrics import CUBE, CYLINDER  # noqa: E402
+
+MOVED_EPS_M = 1e-6
+
+
+def _shape(mk, **style):
+    x, y, yaw = m.pose_xyyaw(mk.pose)
+    if mk.type == CYLINDER:
+        return patches.Circle((x, y), 0.5 * mk.scale.x, **style)
+    if mk.type == CUBE:
+        w, h = mk.scale.x, mk.scale.y
+        c, s = math.cos(yaw), math.sin(yaw)
+        corner = (x - 0.5 * (w * c - h * s), y - 0.5 * (w * s + h * c))
+        return patches.Rectangle(corner, w, h, angle=math.degrees(yaw), **style)
+    return None
+
+
+def obstacle_tracks(log: Log) -> dict[int, tuple[np.ndarray, object]]:
+    """marker id -> ((n, 2) positions over the log, last marker)."""
+    tracks: dict[int, list] = {}
+    last: dict[int, object] = {}
+    for _, arr in log.decoded("sim/obstacles"):
+        for mk in arr.markers:
+            tracks.setdefault(mk.id, []).append((mk.pose.position.x, mk.pose.position.y))
+            last[mk.id] = mk
+    return {i: (np.array(tracks[i], float), last[i]) for i in tracks}
+
+
+def plot_run(log: Log, path: str, metrics: dict | None = None) -> None:
+    fig, ax = plt.subplots(figsize=(7, 7), dpi=110)
+    maps = [msg for _, msg in log.decoded("map")]
+    if maps:
+        data, res, (ox, oy) = m.grid_arrays(maps[-1])
+        occ = np.where(data < 0, 0.5, np.clip(data, 0, 100) / 100.0)
+        ax.imshow(occ, origin="lower", cmap="Greys", vmin=0, vmax=1.6, interpolation="nearest",
+                  extent=(ox, ox + res * data.shape[1], oy, oy + res * data.shape[0]))
+    for i, (xy, mk) in sorted(obstacle_tracks(log).items()):
+        moving = len(xy) > 1 and np.ptp(xy, axis=0).max() > MOVED_EPS_M
+        color = "tab:orange" if moving else "dimgray"
+        shape = _shape(mk, facecolor=color, edgecolor="black", alpha=0.8 if moving else 0.9, lw=0.8)
+        if shape is not None:
+            ax.add_patch(shape)
+        if moving:
+            ax.plot(xy[:, 0], xy[:, 1], "--", color=color, lw=1.0)
+    plans = [m.path_xy(msg) for _, msg in log.decoded("plan")]
+    for k, p in enumerate(plans):
+        last = k == len(plans) - 1
+        ax.plot(p[:, 0], p[:, 1], "-o" if last else "-", color="tab:blue", lw=1.8 if last else 0.7,
+                ms=3, alpha=1.0 if last else 0.4, label="global plan" if last else None)
+    odom = [m.odom_state(msg)[:2] for _, msg in log.decoded("odom")]
+    if odom:
+        xy = np.array(odom)
+        ax.plot(xy[:, 0], xy[:, 1], "-", color="tab:red", lw=1.6, label="trajectory")
+        ax.plot(*xy[0], "s", color="tab:green", ms=7, label="start")
+    goals = [m.pose_xyyaw(msg)[:2] for _, msg in log.decoded("goal_pose")]
+    if goals:
+        ax.plot(*goals[-1], "*", color="gold", mec="black", ms=14, label="goal")
+    title = log.meta.get("scenario", "") or log.path
+    if metrics:
+        title += (f"  reached={metrics['reached']}  t={_fmt(metrics['time_s'])} s  "
+                  f"L={_fmt(metrics['path_length_m'])} m  collisions={metrics['collisions']}")
+    ax.set_title(title, fontsize=9)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.legend(loc="lower right", fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path)
+    plt.close(fig)
+
+
+def _fmt(v) -> str:
+    return "-" if v is None else f"{v:.2f}"
