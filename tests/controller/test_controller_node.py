@@ -1,0 +1,93 @@
+"""The controller process on loopback zenoh, with the test acting as the sim: one cmd_vel per scan,
+stamped with it; garbage on scan does not stop the answers; clean exit on SIGINT."""
+from __future__ import annotations
+
+import os
+import signal
+import time
+
+import pytest
+
+from schemas import messages as m
+from sim2d.world import Sim
+from tests.procs import spawn, stop
+from test_handler import GOAL, SCENARIO, odom_msg, scan_msg
+
+pytestmark = pytest.mark.process
+
+
+def answer(node, stamp, timeout_s=5.0) -> dict:
+    """The cmd_vel and controller/status stamped `stamp`, or fail after timeout_s."""
+    want = (stamp.sec, stamp.nanosec)
+    got: dict = {}
+    deadline = time.monotonic() + timeout_s
+    while len(got) < 2 and (left := deadline - time.monotonic()) > 0:
+        ev = node.next_event(timeout_s=left)
+        if ev is None:
+            continue
+        s = ev.msg.header.stamp
+        assert (s.sec, s.nanosec) <= want, f"{ev.key} answers a scan that was never sent"
+        if (s.sec, s.nanosec) == want:
+            got[ev.key] = ev.msg
+    if len(got) < 2:
+        pytest.fail(f"no cmd_vel and status for the scan at {want} within {timeout_s} s (got {sorted(got)})")
+    return got
+
+
+def test_controller_process_answers_every_scan_with_its_stamp(router, bus):
+    proc = spawn(["controller", "--scenario", "paper-s1"], router)
+    try:
+        sim_node = bus("test", strict=False)
+        sim_node.subscribe("cmd_vel")
+        sim_node.subscribe("controller/status")
+        assert not sim_node.wait_for(["controller"], timeout_s=15), "controller did not come up"
+        odom, scan = sim_node.publisher("odom"), sim_node.publisher("scan")
+        garbage = sim_node.raw_publisher("scan")
+        assert odom.wait_matched(10) and scan.wait_matched(10)
+        sim_node.publisher("plan").put(m.path(0.0, [SCENARIO.robot.start, (4.5, 4.5), GOAL]))
+        sim_node.publisher("goal_pose").put(m.pose_stamped(0.0, *GOAL))
+
+        sim = Sim(SCENARIO)
+        statuses = []
+        for k in range(30):
+            t = sim.t
+            odom.put(odom_msg(t, sim.pose, sim.velocity))
+            msg = scan_msg(sim, t)
+            scan.put(msg)
+            got = answer(sim_node, msg.header.stamp)
+            cmd, st = got["cmd_vel"], got["controller/status"]
+            assert (cmd.twist.linear.x, cmd.twist.angular.z) == (st.v, st.w)
+            statuses.append(st.status)
+            if k == 10:
+                garbage.put(b"\x00\x01\x00\x00 not a LaserScan at all")
+                garbage.put(os.urandom(64))
+            sim.set_command(cmd.twist.linear.x, cmd.twist.angular.z)
+            sim.advance(0.1)
+        # plan and goal reach it within a few scans; from then on it drives
+        assert statuses[-10:] == ["ok"] * 10, statuses
+        assert sim.velocity[0] > 0.1 and not sim.collisions
+    finally:
+        rc = stop(proc)
+    err = proc.stderr.read().decode()
+    assert rc == 0, err
+    assert "dropped a bad payload on 'scan'" in err  # the garbage did arrive, and was dropped
+
+
+def test_controller_process_exits_0_on_sigterm(router, bus):
+    proc = spawn(["controller", "--controller", "dwa"], router)
+    try:
+        assert not bus("test", strict=False).wait_for(["controller"], timeout_s=15)
+        os.killpg(proc.pid, signal.SIGTERM)
+        assert proc.wait(10) == 0
+    finally:
+        stop(proc)
+
+
+@pytest.mark.parametrize("argv, word", [(["--scenario", "no-such-world"], "no-such-world"),
+                                        (["--robot-radius", "-1"], "--robot-radius"),
+                                        (["--scenario", "paper-s1", "--goal-tolerance", "0.3"], "not both")])
+def test_controller_bad_input_is_exit_2_with_one_line(argv, word):
+    proc = spawn(["controller", *argv])
+    _, err = proc.communicate(timeout=30)
+    lines = err.decode().strip().splitlines()
+    assert proc.returncode == 2 and len(lines) == 1 and word in lines[0], lines

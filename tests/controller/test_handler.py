@@ -1,0 +1,210 @@
+"""Values of the controller handler: decoded messages in, messages out, no zenoh.
+
+Scans come from sim2d (paper-s1's world), the plan from the planner core, so the handler sees what
+the services would send it.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from schemas import codec
+from schemas import messages as m
+from services.controller import ControllerConfig, make_controller
+from services.controller.handler import NOT_COMPUTED, ControllerHandler
+from services.mapserver.raster import rasterize
+from services.planner.core import PlannerConfig, create_plan
+from sim2d.scenario import load_scenario
+from sim2d.world import Sim
+
+SCENARIO = load_scenario("paper-s1")
+GOAL = SCENARIO.robot.goal
+
+
+def scan_msg(sim: Sim, t: float, pose=None):
+    """A LaserScan of sim's world at sim's time, from `pose` (default: the robot's), stamped t."""
+    lid = sim.lidar
+    ranges = sim.scan() if pose is None else lid.scan(pose, sim.shapes(), sim.scenario.bounds, sim.rng)
+    return m.laser_scan(t, ranges, lid.angle_min_rad, lid.angle_increment_rad, lid.range_min_m,
+                        lid.range_max_m, lid.scan_period_s)
+
+
+def odom_msg(t: float, pose, vel=(0.0, 0.0)):
+    return m.odometry(t, *pose, *vel)
+
+
+@pytest.fixture(scope="module")
+def plan_xy() -> np.ndarray:
+    grid = rasterize(SCENARIO)
+    r = create_plan(grid, SCENARIO.robot.start, GOAL, "gsgwo", 0, PlannerConfig(robot_radius_m=0.2))
+    assert r.feasible
+    return r.path()
+
+
+def handler(name="idwa", plan=None, goal=GOAL, **cfg) -> ControllerHandler:
+    h = ControllerHandler(make_controller(name, ControllerConfig(**cfg)))
+    if plan is not None:
+        h.handle("plan", m.path(0.0, plan))
+    if goal is not None:
+        h.handle("goal_pose", m.pose_stamped(0.0, *goal))
+    return h
+
+
+def outputs(out) -> dict:
+    assert [k for k, _ in out] == ["cmd_vel", "local_plan", "controller/status"]
+    return dict(out)
+
+
+def start_pose():
+    return (*SCENARIO.robot.start, SCENARIO.robot.heading0)
+
+
+def test_cmd_stamp_is_the_scan_stamp_exactly(plan_xy):
+    h = handler(plan=plan_xy)
+    sim = Sim(SCENARIO)
+    scan = scan_msg(sim, 0.0)
+    scan.header.stamp = m.Time(sec=12, nanosec=345_678_901)  # no float makes this round trip by luck
+    odom = odom_msg(0.0, start_pose())
+    odom.header.stamp = m.Time(sec=12, nanosec=345_678_901)
+    h.handle("odom", odom)
+    out = outputs(h.handle("scan", scan))
+    for key in ("cmd_vel", "local_plan", "controller/status"):
+        assert (out[key].header.stamp.sec, out[key].header.stamp.nanosec) == (12, 345_678_901)
+    st = out["controller/status"]
+    assert st.status == "ok" and st.controller == "idwa"
+    assert st.candidates == 420 and 0 < st.admissible <= 420
+    assert st.critic_names == ["heading", "clearance", "adaptive_speed", "path_offset"]
+    assert len(st.critic_scores) == 4 and np.all(st.critic_scores >= 0)
+    assert 0.15 <= st.xi <= 0.6
+    assert st.local_goal_index == 1  # the first key node after the start
+    assert out["cmd_vel"].twist.linear.x == st.v and out["cmd_vel"].twist.angular.z == st.w
+    assert st.v > 0.0  # it sets off
+    lp = m.path_xy(out["local_plan"])
+    assert len(lp) == 31 and np.allclose(lp[0], SCENARIO.robot.start)
+    for msg in out.values():  # everything survives the strict codec (no NaN/inf where the wire forbids it)
+        wire = codec.encode(msg.__msgtype__, msg)
+        assert codec.encode(msg.__msgtype__, codec.decode(msg.__msgtype__, wire)) == wire
+
+
+def test_scan_is_paired_with_the_odom_of_its_stamp(plan_xy):
+    h = handler(plan=plan_xy)
+    sim = Sim(SCENARIO)
+    h.handle("odom", odom_msg(1.0, (0.0, 0.0, 0.8)))
+    h.handle("odom", odom_msg(1.02, (0.3, 0.1, 0.8)))  # newer, arrived before the scan was handled
+    out = outputs(h.handle("scan", scan_msg(sim, 1.0)))
+    assert np.allclose(m.path_xy(out["local_plan"])[0], (0.0, 0.0))
+    out = outputs(h.handle("scan", scan_msg(sim, 1.01)))  # no odom of this stamp: the latest
+    assert np.allclose(m.path_xy(out["local_plan"])[0], (0.3, 0.1))
+
+
+@pytest.mark.parametrize("odom_t, why", [(None, "no odometry"), (9.4, "off the scan"), (10.6, "off the scan")])
+def test_stale_or_missing_odom_gives_zero_and_stale_input(plan_xy, odom_t, why):
+    h = handler(plan=plan_xy)
+    sim = Sim(SCENARIO)
+    if odom_t is not None:
+        h.handle("odom", odom_msg(odom_t, start_pose(), (1.0, 0.3)))  # moving: still zero, not braking
+    out = outputs(h.handle("scan", scan_msg(sim, 10.0)))
+    st = out["controller/status"]
+    assert st.status == "stale_input" and why in st.reason
+    assert out["cmd_vel"].twist.linear.x == 0.0 and out["cmd_vel"].twist.angular.z == 0.0
+    assert m.to_sec(out["cmd_vel"].header.stamp) == pytest.approx(10.0)
+
+
+def test_odom_just_inside_the_limit_is_used(plan_xy):
+    h = handler(plan=plan_xy)
+    h.handle("odom", odom_msg(9.6, start_pose()))
+    assert outputs(h.handle("scan", scan_msg(Sim(SCENARIO), 10.0)))["controller/status"].status == "ok"
+
+
+def test_goal_reached_gives_zero():
+    h = handler("dwa")
+    sim = Sim(SCENARIO)
+    near = (GOAL[0] - 0.1, GOAL[1] - 0.1, 0.5)  # 0.14 m from the goal, tolerance 0.25 m
+    h.handle("odom", odom_msg(3.0, near, (0.2, 0.1)))
+    out = outputs(h.handle("scan", scan_msg(sim, 3.0, near)))
+    assert out["controller/status"].status == "goal_reached"
+    assert (out["cmd_vel"].twist.linear.x, out["cmd_vel"].twist.angular.z) == (0.0, 0.0)
+
+
+def test_no_goal_and_no_plan_give_zero_with_their_status(plan_xy):
+    sim = Sim(SCENARIO)
+    cases = [(handler("idwa", plan=plan_xy, goal=None), "no_goal"),
+             (handler("dwa", goal=None), "no_goal"),
+             (handler("idwa", plan=None), "no_plan"),
+             (handler("idwa", plan=plan_xy, goal=(5.0, 9.0)), "no_plan")]  # plan is for another goal
+    for h, status in cases:
+        h.handle("odom", odom_msg(0.0, start_pose(), (0.5, 0.0)))
+        out = outputs(h.handle("scan", scan_msg(sim, 0.0)))
+        assert out["controller/status"].status == status, (h.controller.name, status)
+        assert out["cmd_vel"].twist.linear.x == 0.0 and out["cmd_vel"].twist.angular.z == 0.0
+
+
+def test_dwa_ignores_the_plan(plan_xy):
+    sim = Sim(SCENARIO)
+    detour = np.array([SCENARIO.robot.start, (8.0, 0.0), (9.0, 9.0), GOAL])
+    answers = []
+    for plan in (None, plan_xy, detour):
+        h = handler("dwa", plan=plan)
+        h.handle("odom", odom_msg(0.0, start_pose()))
+        out = outputs(h.handle("scan", scan_msg(sim, 0.0)))
+        assert out["controller/status"].status == "ok"
+        assert out["controller/status"].critic_names == ["heading", "clearance", "speed"]
+        assert out["controller/status"].xi == NOT_COMPUTED
+        answers.append(codec.encode("geometry_msgs/msg/TwistStamped", out["cmd_vel"]))
+    assert answers[0] == answers[1] == answers[2]
+
+
+def test_invalid_scan_gives_zero(plan_xy):
+    h = handler(plan=plan_xy)
+    h.handle("odom", odom_msg(0.0, start_pose(), (0.5, 0.0)))
+    bad = scan_msg(Sim(SCENARIO), 0.0)
+    bad.ranges = np.zeros(0, dtype=np.float32)
+    out = outputs(h.handle("scan", bad))
+    assert out["controller/status"].status == "stale_input" and "invalid scan" in out["controller/status"].reason
+    assert out["cmd_vel"].twist.linear.x == 0.0
+
+
+# -- replay: the same recorded sequence gives bit-identical commands ----------------------------
+
+def closed_loop(plan_xy, seconds: float):
+    """Step sim2d and a handler together (odom at 50 Hz, scan at 10 Hz, each odom(t) before scan(t));
+    return the recorded inputs, the cmd_vel bytes answered and the final sim."""
+    sim = Sim(SCENARIO, seed=3)
+    h = handler("idwa")
+    inputs = [("plan", m.path(0.0, plan_xy)), ("goal_pose", m.pose_stamped(0.0, *GOAL))]
+    for key, msg in inputs:
+        h.handle(key, msg)
+    cmds = []
+    for k in range(int(round(seconds / 0.02))):
+        t = sim.t
+        batch = [("odom", odom_msg(t, sim.pose, sim.velocity))]
+        if k % 5 == 0:
+            batch.append(("scan", scan_msg(sim, t)))
+        for key, msg in batch:
+            inputs.append((key, msg))
+            for out_key, out_msg in h.handle(key, msg):
+                if out_key == "cmd_vel":
+                    cmds.append(codec.encode("geometry_msgs/msg/TwistStamped", out_msg))
+                    sim.set_command(out_msg.twist.linear.x, out_msg.twist.angular.z)
+        sim.advance(0.02)
+    return inputs, cmds, sim
+
+
+def replay(inputs) -> list[bytes]:
+    h = handler("idwa", plan=None, goal=None)
+    return [codec.encode("geometry_msgs/msg/TwistStamped", msg)
+            for key, msg in inputs for out_key, msg in h.handle(key, msg) if out_key == "cmd_vel"]
+
+
+def test_replay_gives_bit_identical_commands_and_progress(plan_xy):
+    inputs, live, sim = closed_loop(plan_xy, 8.0)
+    assert len(live) == 80  # one answer per scan
+    first, second = replay(inputs), replay(inputs)
+    assert first == second == live
+    start_d = math.hypot(GOAL[0] - SCENARIO.robot.start[0], GOAL[1] - SCENARIO.robot.start[1])
+    assert sim.distance_to_goal_m() < start_d - 4.0  # 8 s from rest at 0.2 m/s², ~1.5 m/s top
+    assert not sim.collisions
+    speeds = [codec.decode("geometry_msgs/msg/TwistStamped", b).twist.linear.x for b in live]
+    assert max(speeds) > 1.0

@@ -1,0 +1,232 @@
+"""The planner service: values of its handler (messages in, messages out), then the process on
+loopback zenoh (plan, status, late joiner, clean exit)."""
+from __future__ import annotations
+
+import os
+import signal
+import time
+
+import numpy as np
+import pytest
+
+from schemas import messages as m
+from services.mapserver.raster import rasterize
+from services.planner.core import get_planner
+from services.planner.handler import STRAY_M, PlannerHandler, distance_to_polyline, plan_seed
+from sim2d.scenario import load_scenario
+from tests.procs import spawn, stop
+
+SCENARIO = load_scenario("paper-s1")
+GRID = rasterize(SCENARIO)
+START, GOAL = SCENARIO.robot.start, SCENARIO.robot.goal
+INSIDE_BOX = (2.5, 2.0)  # the centre of paper-s1's first obstacle
+
+
+def map_msg():
+    return m.occupancy_grid(0.0, GRID.data, GRID.resolution_m, GRID.origin)
+
+
+def goal_msg(xy=GOAL, t=0.0):
+    return m.pose_stamped(t, *xy)
+
+
+def odom_msg(t, xy, yaw=0.0):
+    return m.odometry(t, xy[0], xy[1], yaw, 0.0, 0.0)
+
+
+def handler(seed=0) -> PlannerHandler:
+    return PlannerHandler(get_planner("gsgwo", robot_radius_m=SCENARIO.robot.radius_m), seed=seed)
+
+
+def by_key(out) -> dict:
+    return {k: v for k, v in out}
+
+
+def assert_clear(xy: np.ndarray, clearance_m: float) -> None:
+    """Every point of the polyline (sampled every 2 cm) is at least clearance_m from an occupied cell."""
+    occ = np.argwhere(GRID.occupied())
+    cells = np.column_stack((GRID.origin[0] + (occ[:, 1] + 0.5) * GRID.resolution_m,
+                             GRID.origin[1] + (occ[:, 0] + 0.5) * GRID.resolution_m))
+    for a, b in zip(xy[:-1], xy[1:]):
+        n = max(2, int(np.hypot(*(b - a)) / 0.02))
+        pts = a + np.linspace(0, 1, n)[:, None] * (b - a)
+        d = np.min(np.hypot(pts[:, None, 0] - cells[None, :, 0], pts[:, None, 1] - cells[None, :, 1]), axis=1)
+        assert d.min() >= clearance_m, (a, b, d.min())
+
+
+def test_no_map_gives_status_no_map_and_no_plan():
+    h = handler()
+    assert h.handle("odom", odom_msg(0.5, START)) == []
+    out = by_key(h.handle("goal_pose", goal_msg()))
+    assert list(out) == ["planner/status"]
+    assert out["planner/status"].status == "no_map" and not out["planner/status"].feasible
+
+
+def test_map_goal_pose_give_a_feasible_plan_from_the_pose_stamped_with_it():
+    h = handler()
+    h.handle("map", map_msg())
+    h.handle("goal_pose", goal_msg())
+    odom = odom_msg(0.0, START)
+    odom.header.stamp = m.Time(sec=3, nanosec=123_456_789)
+    out = by_key(h.handle("odom", odom))  # the first pose completes the inputs
+    plan, status = out["plan"], out["planner/status"]
+    xy = m.path_xy(plan)
+    assert np.allclose(xy[0], START) and np.allclose(xy[-1], GOAL) and len(xy) >= 2
+    assert (plan.header.stamp.sec, plan.header.stamp.nanosec) == (3, 123_456_789)
+    assert plan.header.frame_id == "odom"
+    assert status.status == "ok" and status.feasible and status.plan_id == 1
+    assert status.length_m == pytest.approx(np.sum(np.hypot(*np.diff(xy, axis=0).T)))
+    assert np.hypot(*np.subtract(GOAL, START)) <= status.length_m < 1.3 * np.hypot(*np.subtract(GOAL, START))
+    assert_clear(xy, SCENARIO.robot.radius_m)
+    assert out["rosout"].level == 20 and "plan 1" in out["rosout"].msg
+
+
+def test_goal_pose_no_pose_waits_for_odom():
+    h = handler()
+    h.handle("map", map_msg())
+    out = by_key(h.handle("goal_pose", goal_msg()))
+    assert list(out) == ["planner/status"] and out["planner/status"].status == "no_pose"
+    assert "plan" in by_key(h.handle("odom", odom_msg(0.0, START)))
+
+
+def test_goal_in_an_obstacle_gives_goal_occupied_and_keeps_the_old_plan():
+    h = handler()
+    h.handle("map", map_msg())
+    h.handle("odom", odom_msg(0.0, START))
+    first = by_key(h.handle("goal_pose", goal_msg()))["plan"]
+    out = by_key(h.handle("goal_pose", goal_msg(INSIDE_BOX, t=1.0)))
+    assert "plan" not in out
+    assert out["planner/status"].status == "goal_occupied" and not out["planner/status"].feasible
+    assert out["planner/status"].plan_id == 1  # still the first plan
+    assert out["rosout"].level == 30 and "goal_occupied" in out["rosout"].msg
+    assert np.array_equal(h.plan_xy, m.path_xy(first))
+
+
+def test_the_same_goal_twice_plans_once():
+    h = handler()
+    h.handle("map", map_msg())
+    h.handle("odom", odom_msg(0.0, START))
+    assert "plan" in by_key(h.handle("goal_pose", goal_msg()))
+    assert h.handle("goal_pose", goal_msg()) == []  # a late-joiner copy of the same message
+
+
+def status_msg(t, replan=True):
+    st = m.msg_class("wolfnav_msgs/msg/ControllerStatus")
+    return st(header=m.header(t, "base_link"), controller="idwa", status="recovering", reason="test", v=0.0, w=0.0,
+              local_goal_index=1, replan_requested=replan, candidates=0, admissible=0, xi=0.0, min_obs_m=0.0,
+              critic_names=[], critic_scores=np.zeros(0))
+
+
+def planned(seed=0) -> PlannerHandler:
+    h = handler(seed)
+    h.handle("map", map_msg())
+    h.handle("odom", odom_msg(0.0, START))
+    h.handle("goal_pose", goal_msg())
+    return h
+
+
+def test_replan_request_plans_from_the_new_pose_at_most_once_per_two_seconds():
+    h = planned()
+    moved = (1.0, 0.2)  # near the first plan: no stray replan
+    assert h.handle("odom", odom_msg(2.5, moved)) == []
+    out = by_key(h.handle("controller/status", status_msg(2.5)))
+    xy = m.path_xy(out["plan"])
+    assert np.allclose(xy[0], moved) and np.allclose(xy[-1], GOAL)
+    assert m.to_sec(out["plan"].header.stamp) == pytest.approx(2.5) and out["planner/status"].plan_id == 2
+    h.handle("odom", odom_msg(4.0, moved))
+    assert h.handle("controller/status", status_msg(4.0)) == []  # 1.5 s after the last: too soon
+    assert h.handle("controller/status", status_msg(4.0, replan=False)) == []
+    h.handle("odom", odom_msg(4.6, moved))
+    assert "plan" in by_key(h.handle("controller/status", status_msg(4.6)))
+
+
+def test_straying_from_the_plan_replans_from_where_the_robot_is():
+    h = planned()
+    plan = h.plan_xy.copy()
+    near = (5.0, 4.0)
+    assert distance_to_polyline(near, plan) < STRAY_M
+    away = (9.0, 1.0)  # far from any path start -> goal on paper-s1
+    assert distance_to_polyline(away, plan) > STRAY_M
+    assert h.handle("odom", odom_msg(3.0, near)) == []
+    out = by_key(h.handle("odom", odom_msg(3.02, away)))
+    assert np.allclose(m.path_xy(out["plan"])[0], away) and "off the plan" in out["rosout"].msg
+    assert distance_to_polyline(away, h.plan_xy) == pytest.approx(0.0)
+
+
+def test_plans_are_deterministic_and_seeded_per_attempt():
+    a, b = planned(seed=7), planned(seed=7)
+    assert np.array_equal(a.plan_xy, b.plan_xy)
+    assert plan_seed(7, 0) != plan_seed(7, 1) != plan_seed(8, 1)
+    assert a.last_result.seed == plan_seed(7, 0)
+
+
+def test_distance_to_polyline_values():
+    P = np.array([[0.0, 0.0], [2.0, 0.0], [2.0, 2.0]])
+    assert distance_to_polyline((1.0, 1.0), P) == pytest.approx(1.0)
+    assert distance_to_polyline((3.0, 3.0), P) == pytest.approx(np.sqrt(2))
+    assert distance_to_polyline((-1.0, 0.0), P) == pytest.approx(1.0)
+
+
+# -- the process -------------------------------------------------------------------------------
+
+def next_on(node, key, timeout_s=10.0):
+    """The next event on `key` within the timeout (other keys skipped), or fail."""
+    deadline = time.monotonic() + timeout_s
+    while (left := deadline - time.monotonic()) > 0:
+        ev = node.next_event(timeout_s=left)
+        if ev is not None and ev.key == key:
+            return ev
+    pytest.fail(f"nothing on {key!r} within {timeout_s} s")
+
+
+@pytest.mark.process
+def test_planner_process_plans_serves_late_joiners_and_exits_cleanly(router, bus):
+    proc = spawn(["planner", "--scenario", "paper-s1", "--seed", "3"], router)
+    try:
+        test = bus("test", strict=False)
+        test.subscribe("plan")
+        test.subscribe("planner/status")
+        assert not test.wait_for(["planner"], timeout_s=15), "planner did not come up"
+        test.publisher("map").put(map_msg())
+        test.publisher("goal_pose").put(goal_msg())
+        odom = test.publisher("odom")
+        assert odom.wait_matched(10)
+        plan = status = None
+        for k in range(100):  # odom at 10 Hz, as a sim would, until both answers are in
+            odom.put(odom_msg(0.0, START))
+            ev = test.next_event(timeout_s=0.1)
+            if ev is not None and ev.key == "plan":
+                plan = ev.msg
+            if ev is not None and ev.key == "planner/status" and ev.msg.status == "ok":
+                status = ev.msg
+            if plan is not None and status is not None:
+                break
+        assert plan is not None and status is not None, "no plan within 10 s"
+        xy = m.path_xy(plan)
+        assert np.allclose(xy[0], START) and np.allclose(xy[-1], GOAL)
+        assert status.feasible and status.planner == "gsgwo" and status.plan_id >= 1
+        late = bus("late", strict=False)
+        late.subscribe("plan")
+        assert np.array_equal(m.path_xy(next_on(late, "plan", 5.0).msg), xy)
+    finally:
+        rc = stop(proc)
+    assert rc == 0, proc.stderr.read().decode()
+
+
+@pytest.mark.process
+def test_planner_process_exits_0_on_sigterm(router, bus):
+    proc = spawn(["planner"], router)
+    try:
+        assert not bus("test", strict=False).wait_for(["planner"], timeout_s=15)
+        os.killpg(proc.pid, signal.SIGTERM)
+        assert proc.wait(10) == 0
+    finally:
+        stop(proc)
+
+
+def test_planner_bad_scenario_is_exit_2_with_one_line():
+    proc = spawn(["planner", "--scenario", "no-such-world"])
+    _, err = proc.communicate(timeout=30)
+    assert proc.returncode == 2
+    lines = err.decode().strip().splitlines()
+    assert len(lines) == 1 and "no-such-world" in lines[0]
