@@ -1,0 +1,89 @@
+"""Service processes: each its own OS process group, stopped with SIGINT then SIGKILL, restarted
+with back-off and a bounded number of tries when it dies during a run."""
+from __future__ import annotations
+
+import logging
+import os
+import signal
+import subprocess
+import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+log = logging.getLogger("wolfnav.launcher")
+
+
+@dataclass
+class ServiceProcess:
+    name: str
+    argv: list[str]  # wolfnav subcommand and its arguments
+    env: dict[str, str]
+    log_path: Path
+    restartable: bool = True
+    max_restarts: int = 3
+    backoff_s: float = 0.5  # doubled after every restart
+    proc: subprocess.Popen | None = None
+    restarts: int = 0
+    next_start: float = 0.0  # monotonic time before which a restart waits
+    pending_restart: bool = False
+
+    def start(self) -> None:
+        self.log_path.parent.mkdir(parents=True, exist_ok=True)
+        out = open(self.log_path, "ab")
+        self.proc = subprocess.Popen([sys.executable, "-m", "services.cli", *self.argv], env=self.env,
+                                     stdout=out, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
+                                     start_new_session=True)
+        out.close()
+
+    @property
+    def running(self) -> bool:
+        return self.proc is not None and self.proc.poll() is None
+
+    def died(self) -> int | None:
+        """Exit code if the process has ended by itself, else None."""
+        if self.proc is None:
+            return None
+        return self.proc.poll()
+
+    def schedule_restart(self, now: float) -> bool:
+        """Plan the next start after a death; False once the tries are used up."""
+        if not self.restartable or self.restarts >= self.max_restarts:
+            return False
+        self.next_start = now + self.backoff_s * (2 ** self.restarts)
+        self.restarts += 1
+        return True
+
+    def signal(self, signum: int) -> None:
+        if self.running:
+            try:
+                os.killpg(self.proc.pid, signum)
+            except ProcessLookupError:
+                pass
+
+    def wait(self, timeout_s: float) -> bool:
+        if self.proc is None:
+            return True
+        try:
+            self.proc.wait(timeout_s)
+            return True
+        except subprocess.TimeoutExpired:
+            return False
+
+    def tail(self, lines: int = 15) -> str:
+        try:
+            return "\n".join(self.log_path.read_text(errors="replace").splitlines()[-lines:])
+        except OSError:
+            return ""
+
+
+def stop_all(services: list[ServiceProcess], timeout_s: float = 10.0) -> None:
+    """SIGINT everyone at once, then SIGKILL whoever is still there after timeout_s."""
+    for s in services:
+        s.signal(signal.SIGINT)
+    deadline = time.monotonic() + timeout_s
+    for s in services:
+        if not s.wait(max(0.0, deadline - time.monotonic())):
+            log.warning("%s did not stop within %.0f s: SIGKILL", s.name, timeout_s)
+            s.signal(signal.SIGKILL)
+            s.wait(5.0)
