@@ -1,0 +1,66 @@
+"""`wolfnav viz [-o FILE.rrd]`: the same Rerun logging as `wolfnav view`, live from the bus.
+
+Every key of services/topics.py under the namespace (late-joiner caches of map, goal_pose, plan
+included) is decoded and handed to services.viz.rerun_log.RerunLogger in the service loop. With a
+display and no -o it spawns the viewer; otherwise it saves to -o (default logs/viz-<UTC time>.rrd).
+"""
+from __future__ import annotations
+
+import argparse
+import logging
+import os
+import queue
+
+from schemas import codec
+from services import topics
+from services.bus.node import Node
+from services.bus.service import add_service_arguments, run_service
+from services.recorder.node import default_path
+from services.viz.rerun_log import RerunLogger, has_display
+
+log = logging.getLogger("wolfnav.viz")
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("-o", "--output", metavar="FILE.rrd", help="save to this .rrd instead of spawning the viewer")
+    p.add_argument("--robot-radius", type=float, default=0.2, metavar="M", help="footprint radius (default 0.2)")
+    add_service_arguments(p)
+
+
+def serve(node: Node, viz: RerunLogger) -> int:
+    inbox: "queue.SimpleQueue[tuple[str, bytes]]" = queue.SimpleQueue()
+    node.subscribe_raw("**", lambda key, payload, _ns: inbox.put((key, payload)), history=True)
+    shown = 0
+    while not node.stop.is_set():
+        try:
+            key, payload = inbox.get(timeout=0.1)
+        except queue.Empty:
+            continue
+        t = topics.TOPICS.get(key)
+        if t is None:
+            continue
+        try:
+            msg = codec.decode(t.type, payload, check_finite=False)
+        except codec.DecodeError:
+            node.dropped[key] += 1
+            continue
+        shown += viz.log_message(key, msg)
+    viz.rec.flush()
+    log.info("logged %d messages to Rerun", shown)
+    return 0
+
+
+def main(args: argparse.Namespace) -> int:
+    import rerun as rr
+
+    rec = rr.RecordingStream("wolfnav")
+    if args.output is None and has_display():
+        rec.spawn()
+    else:
+        out = args.output or default_path("viz-").replace(".mcap", ".rrd")
+        if os.path.dirname(out):
+            os.makedirs(os.path.dirname(out), exist_ok=True)
+        rec.save(out)
+        log.info("saving to %s", out)
+    viz = RerunLogger(rec, robot_radius_m=args.robot_radius)
+    return run_service("viz", args, lambda node: serve(node, viz))
