@@ -11,7 +11,7 @@ import pytest
 from schemas import messages as m
 from sim2d.world import Sim
 from tests.procs import spawn, stop
-from test_handler import GOAL, SCENARIO, odom_msg, scan_msg
+from test_controller_handler import GOAL, SCENARIO, odom_msg, scan_msg
 
 pytestmark = pytest.mark.process
 
