@@ -1,0 +1,98 @@
+"""report, the replay schedule and view on tests/data/paper-s1.mcap and on tiny logs."""
+from __future__ import annotations
+
+import json
+import math
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from schemas import messages as m
+from services.logs.reader import read_log
+from services.replay.core import schedule
+from services.report.metrics import SUMMARY_KEYS, box_distance, run_metrics, summary
+from tests.logs._logs import T0_NS, small_log
+from tests.procs import REPO, wolfnav_cmd
+
+DATA = REPO / "tests" / "data" / "paper-s1.mcap"
+
+
+@pytest.fixture(scope="module")
+def data_log():
+    return read_log(DATA)
+
+
+def test_box_distance_is_exact_for_a_turned_box():
+    # a 2 x 1 box turned 90°: it spans x in [-0.5, 0.5], y in [-1, 1]
+    px = np.array([1.5, 0.0, 1.5, 0.0])
+    py = np.array([0.0, 3.0, 2.0, 0.0])
+    d = box_distance(px, py, 0.0, 0.0, math.pi / 2, 2.0, 1.0)
+    assert d == pytest.approx([1.0, 2.0, math.hypot(1.0, 1.0), -0.5])
+
+
+def test_report_of_the_test_recording_matches_what_it_recorded(data_log):
+    r = run_metrics(data_log)
+    statuses = [msg for _, msg in data_log.decoded("sim/status")]
+    assert r["reached"] is True and any(s.goal_reached for s in statuses)
+    assert r["collisions"] == statuses[-1].collisions == 0
+    # reached within tolerance; path at least the straight line from start to goal
+    first = [msg for _, msg in data_log.decoded("sim/status") if msg.goal_reached][0]
+    assert r["t_reached_s"] == pytest.approx(m.to_sec(first.header.stamp))
+    assert 14.0 < r["path_length_m"] < 1.2 * math.hypot(10.0, 10.0)
+    assert math.hypot(10.0, 10.0) - 0.25 <= r["path_length_m"]
+    assert r["time_s"] == pytest.approx(r["t_reached_s"] - r["t_first_move_s"])
+    # our clearance (50 Hz odom, obstacles only) is close to the sim's (10 Hz, walls too) and not above it by much
+    assert r["min_clearance_m"] == pytest.approx(r["min_sim_clearance_m"], abs=0.02)
+    assert r["min_scan_range_m"] >= 0.2  # never closer than the robot's own radius
+    assert r["control_latency_ms_median"] == pytest.approx(2.0, abs=0.01)  # make_recording's 2 ms
+    assert r["scans_unanswered"] == 0 and r["topics"]["scan"]["count"] == r["control_steps"]
+    assert r["topics"]["odom"]["rate_hz"] == pytest.approx(50.0, rel=1e-3)
+    assert set(summary(data_log)) == set(SUMMARY_KEYS)
+
+
+def test_report_cli_json_plot_and_exit_codes(tmp_path):
+    png = tmp_path / "run.png"
+    out = subprocess.run(wolfnav_cmd("report", str(DATA), "--json", "--plot", str(png)),
+                         cwd=REPO, capture_output=True, text=True, timeout=60)
+    assert out.returncode == 0, out.stderr
+    got = json.loads(out.stdout.strip().splitlines()[-1])
+    assert set(SUMMARY_KEYS) <= set(got) and got["reached"] is True
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    bad = tmp_path / "bad.mcap"
+    bad.write_text("not a recording\n")
+    out = subprocess.run(wolfnav_cmd("report", str(bad)), cwd=REPO, capture_output=True, text=True, timeout=60)
+    assert out.returncode == 2
+    assert out.stderr.strip().count("\n") == 0 and "not an MCAP file" in out.stderr
+
+
+def test_schedule_offsets_rate_filters_and_latching(tmp_path):
+    path = str(tmp_path / "s.mcap")
+    small_log(path, seconds=1.0)
+    msgs = read_log(path).messages
+    items = schedule(msgs, rate=1.0)
+    assert [(i.key, i.data) for i in items] == [(x.key, x.data) for x in msgs]
+    assert [i.offset_s for i in items] == pytest.approx([(x.log_time_ns - T0_NS) * 1e-9 for x in msgs])
+    assert [i.latched for i in items if i.key == "map"] == [True]
+    assert not any(i.latched for i in items if i.key != "map")
+    fast = schedule(msgs, rate=2.0)
+    assert fast[-1].offset_s == pytest.approx(items[-1].offset_s / 2)
+    assert all(i.offset_s == 0.0 for i in schedule(msgs, rate=0.0))
+    only = schedule(msgs, topics_=["scan", "odom"], exclude=["odom"])
+    assert {i.key for i in only} == {"scan"} and only[0].offset_s == 0.0
+
+
+def test_view_writes_a_valid_rrd_with_the_documented_entities(tmp_path):
+    rrd = tmp_path / "run.rrd"
+    out = subprocess.run(wolfnav_cmd("view", str(DATA), "-o", str(rrd)), cwd=REPO, capture_output=True,
+                         text=True, timeout=60)
+    assert out.returncode == 0, out.stderr
+    rerun = [sys.executable, "-m", "rerun", "rrd"]
+    verify = subprocess.run(rerun + ["verify", str(rrd)], capture_output=True, text=True, timeout=60)
+    assert verify.returncode == 0, verify.stderr
+    printed = subprocess.run(rerun + ["print", "-vv", str(rrd)], capture_output=True, text=True, timeout=60).stdout
+    for entity in ("/world/map", "/world/robot", "/world/scan", "/world/plan", "/world/local_plan",
+                   "/world/obstacles/0", "/plots/v", "/plots/w", "/plots/clearance", "/plots/critics/heading"):
+        assert entity in printed, entity
+    assert "index_name: sim_time" in printed
