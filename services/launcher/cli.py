@@ -175,6 +175,7 @@ def main(args: argparse.Namespace) -> int:
         goal_pub.put(m.pose_stamped(0.0, gx, gy, 0.0))
         sim = services[-1]
         sim.start()
+        _write_state(logs_dir, endpoint, services)
         missing = _wait_alive(node, [sim], STARTUP_TIMEOUT_S)
         if missing:
             return _startup_failure(missing, services, node)
@@ -195,7 +196,8 @@ def main(args: argparse.Namespace) -> int:
             if now - last_status_wall > STALL_TIMEOUT_S:
                 monitor.finish(False, f"no sim/status for {STALL_TIMEOUT_S:g} s of wall time")
             for s in services:
-                _supervise(s, now, record, rosout, monitor, log)
+                if _supervise(s, now, record, rosout, monitor, log):
+                    _write_state(logs_dir, endpoint, services)
         progress.show(monitor.progress_line(), force=True)
         progress.end()
         if stopping["signal"] and not monitor.outcome.done:
@@ -212,16 +214,18 @@ def main(args: argparse.Namespace) -> int:
     return exit_code
 
 
-def _supervise(s: ServiceProcess, now: float, record, rosout, monitor: RunMonitor, log) -> None:
-    """Restart a dead service once its back-off has passed; end the run when it cannot be."""
+def _supervise(s: ServiceProcess, now: float, record, rosout, monitor: RunMonitor, log) -> bool:
+    """Restart a dead service once its back-off has passed (True when it did); end the run when
+    it cannot be restarted."""
     if s.pending_restart:
         if now >= s.next_start:
             s.pending_restart = False
             _restart(s, record, rosout, monitor, log)
-        return
+            return True
+        return False
     code = s.died()
     if code is None:
-        return
+        return False
     text = f"{s.name} exited with status {code}"
     if s.schedule_restart(now):
         s.pending_restart = True
@@ -231,6 +235,15 @@ def _supervise(s: ServiceProcess, now: float, record, rosout, monitor: RunMonito
         why = "not restartable" if not s.restartable else f"gave up after {s.max_restarts} restarts"
         monitor.finish(False, f"{text} ({why}); its output ends:\n{s.tail()}")
         s.proc = None
+    return False
+
+
+def _write_state(logs_dir: Path, endpoint: str, services: list[ServiceProcess]) -> None:
+    """logs_dir/run.json: the bus endpoint and each service's pid, for tools and fault tests."""
+    state = {"endpoint": endpoint, "pids": {s.name: s.proc.pid for s in services if s.proc is not None}}
+    tmp = logs_dir / "run.json.tmp"
+    tmp.write_text(json.dumps(state))
+    tmp.replace(logs_dir / "run.json")
 
 
 def _restart(s: ServiceProcess, record, rosout, monitor, log) -> None:

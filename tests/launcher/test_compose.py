@@ -1,0 +1,54 @@
+"""compose.yaml: every service runs a real wolfnav subcommand with arguments it accepts, and every
+endpoint points at the router's listening port. (No docker engine runs here, so we check the file.)"""
+import argparse
+import importlib
+from pathlib import Path
+
+import yaml
+
+from services.cli import COMMANDS
+
+REPO = Path(__file__).resolve().parents[2]
+
+
+def load():
+    return yaml.safe_load((REPO / "compose.yaml").read_text())
+
+
+def parse(command):
+    name, rest = command[0], command[1:]
+    assert name in COMMANDS, f"{name} is not a wolfnav subcommand"
+    parser = argparse.ArgumentParser(prog=f"wolfnav {name}", exit_on_error=False)
+    importlib.import_module(COMMANDS[name][0]).add_arguments(parser)
+    return parser.parse_args(rest)
+
+
+def test_every_service_is_a_real_subcommand_with_valid_arguments():
+    doc = load()
+    services = {k: v for k, v in doc["services"].items() if k != "router"}
+    assert {"recorder", "mapserver", "planner", "controller", "sim"} <= set(services)
+    for name, svc in services.items():
+        args = parse(svc["command"])
+        assert svc["command"][0] == name
+
+
+def test_endpoints_agree_with_the_router():
+    doc = load()
+    router = doc["services"]["router"]
+    listen = router["command"][router["command"].index("--listen") + 1]
+    port = listen.rsplit(":", 1)[1]
+    assert router["image"].startswith("eclipse/zenoh:")
+    for name, svc in doc["services"].items():
+        if name == "router":
+            continue
+        args = parse(svc["command"])
+        assert args.connect == [f"tcp/router:{port}"], name
+        assert svc["environment"]["WOLFNAV_CONNECT"] == f"tcp/router:{port}"
+        assert "router" in svc["depends_on"]
+
+
+def test_dockerfile_installs_the_project_with_the_wolfnav_entrypoint():
+    text = (REPO / "Dockerfile").read_text()
+    assert "pip install" in text and 'ENTRYPOINT ["wolfnav"]' in text
+    for folder in ("services", "sim2d", "schemas"):
+        assert f"COPY {folder}" in text
