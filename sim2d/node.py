@@ -1,0 +1,130 @@
+"""`wolfnav sim SCENARIO`: the simulator as a bus service.
+
+A thin node: it opens the session, declares what services/topics.py lets `sim` publish and
+subscribe, hands every event to sim2d.handler.SimHandler, publishes what the handler returns and
+paces the 0.01 s physics steps against the wall clock:
+
+    --rate R > 0   step k runs at wall time start + k · 0.01 / R; if the node falls more than
+                   LAG_S behind it logs once and re-bases (as fast as it can, no catch-up burst)
+    --rate 0       lockstep: no pacing; each control tick waits up to --lockstep-timeout wall
+                   seconds for its cmd_vel (the protocol is in sim2d/handler.py)
+"""
+from __future__ import annotations
+
+import argparse
+import logging
+import math
+import time
+
+from services import topics
+from services.bus.node import Node
+from services.bus.service import add_service_arguments, run_service
+from services.errors import InputError
+from sim2d.handler import SimHandler
+from sim2d.scenario import DEFAULT_SCENARIO, load_scenario
+from sim2d.world import Sim
+
+log = logging.getLogger("wolfnav.sim")
+
+IDLE_PERIOD_S = 0.1  # lockstep, before the first plan: republish t = 0 this often [s wall]
+LAG_S = 0.25  # behind the wall clock by more than this [s wall]: cannot keep up
+LOCKSTEP_TIMEOUT_S = 2.0
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("scenario", nargs="?", default=DEFAULT_SCENARIO, metavar="SCENARIO",
+                   help=f"scenario file or packaged name (default {DEFAULT_SCENARIO}; `wolfnav scenarios`)")
+    p.add_argument("--rate", type=float, default=1.0, metavar="R",
+                   help="sim speed against the wall clock: 1 real time (default), R x real time, "
+                        "0 lockstep with the controller (deterministic)")
+    p.add_argument("--seed", type=int, default=0, metavar="N", help="seed of the lidar noise (default 0)")
+    p.add_argument("--lockstep-timeout", type=float, default=LOCKSTEP_TIMEOUT_S, metavar="S",
+                   help=f"lockstep: wall seconds a tick waits for its cmd_vel (default {LOCKSTEP_TIMEOUT_S:g})")
+    add_service_arguments(p)
+
+
+def main(args: argparse.Namespace) -> int:
+    if not (math.isfinite(args.rate) and args.rate >= 0.0):
+        raise InputError(f"must be a finite number >= 0, not {args.rate}", field="--rate")
+    if not (math.isfinite(args.lockstep_timeout) and args.lockstep_timeout > 0.0):
+        raise InputError(f"must be a finite number > 0, not {args.lockstep_timeout}", field="--lockstep-timeout")
+    scenario = load_scenario(args.scenario)  # bad input fails here, before any session opens
+    return run_service("sim", args, lambda node: serve(node, Sim(scenario, args.seed), args.rate,
+                                                       args.lockstep_timeout))
+
+
+def serve(node: Node, sim: Sim, rate: float, lockstep_timeout_s: float = LOCKSTEP_TIMEOUT_S) -> int:
+    """Run the sim on `node` until node.stop is set."""
+    handler = SimHandler(sim, lockstep=rate == 0.0, dropped_commands=lambda: node.dropped["cmd_vel"])
+    pubs = {key: node.publisher(key) for key in topics.publishes("sim")}
+    for key in topics.subscribes("sim"):
+        node.subscribe(key)
+
+    def publish(msgs: list) -> None:
+        for key, msg in msgs:
+            if key == "rosout":
+                log.warning(msg.msg)
+            pubs[key].put(msg)
+
+    def feed(event) -> None:
+        if event is not None:
+            publish(handler.on_message(event.key, event.msg))
+
+    if handler.lockstep:
+        _wait_for_plan(node, handler, publish, feed)
+    if node.stop.is_set():
+        return 0
+    publish(handler.start())
+    log.info("%s: running (%s)", sim.scenario.name, "lockstep" if handler.lockstep else f"rate {rate:g}")
+    if handler.lockstep:
+        _lockstep(node, handler, publish, feed, lockstep_timeout_s)
+    else:
+        _paced(node, handler, publish, feed, rate)
+    return 0
+
+
+def _wait_for_plan(node: Node, handler: SimHandler, publish, feed) -> None:
+    """Republish t = 0 (running = false) every IDLE_PERIOD_S until the first plan."""
+    next_s = time.monotonic()
+    while not handler.ready and not node.stop.is_set():
+        now = time.monotonic()
+        if now >= next_s:
+            publish(handler.idle())
+            next_s = now + IDLE_PERIOD_S
+        feed(node.next_event(max(next_s - now, 1e-4)))
+
+
+def _lockstep(node: Node, handler: SimHandler, publish, feed, timeout_s: float) -> None:
+    while not node.stop.is_set():
+        if handler.awaiting is None:
+            publish(handler.step())
+            continue
+        deadline = time.monotonic() + timeout_s
+        while handler.awaiting is not None and not node.stop.is_set():
+            left = deadline - time.monotonic()
+            event = node.next_event(left) if left > 0 else None
+            if event is None:
+                if not node.stop.is_set():
+                    publish(handler.lockstep_timeout())
+                break
+            feed(event)
+
+
+def _paced(node: Node, handler: SimHandler, publish, feed, rate: float) -> None:
+    wall_step_s = handler.sim.step_s / rate
+    base_wall, base_steps = time.monotonic(), handler.sim.steps
+    warned = False
+    while not node.stop.is_set():
+        now = time.monotonic()
+        due = base_wall + (handler.sim.steps - base_steps + 1) * wall_step_s
+        if now < due:
+            feed(node.next_event(due - now))
+            continue
+        for event in node.drain():
+            feed(event)
+        if now - due > LAG_S:
+            if not warned:
+                warned = True
+                publish([handler.log(f"cannot keep up with --rate {rate:g}: running as fast as it can")])
+            base_wall, base_steps = now, handler.sim.steps
+        publish(handler.step())
