@@ -1,0 +1,45 @@
+"""`wolfnav mapserver [SCENARIO] [--map FILE.yaml]`: publishes the static map once, latched.
+
+A thin node over services/mapserver/handler.py: the map is loaded (bad input: InputError, exit 2)
+before the session opens, published once on `map` (late joiners get it from the latched
+publisher's cache, no republishing), then the node idles until SIGINT/SIGTERM.
+"""
+from __future__ import annotations
+
+import argparse
+import logging
+
+from services import topics
+from services.bus.node import Node
+from services.bus.service import add_service_arguments, run_service
+from services.mapgrid import Grid
+from services.mapserver.handler import load_grid, map_messages
+from sim2d.scenario import DEFAULT_SCENARIO
+
+log = logging.getLogger("wolfnav.mapserver")
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("scenario", nargs="?", metavar="SCENARIO",
+                   help=f"scenario file or packaged name whose static obstacles make the map (default {DEFAULT_SCENARIO})")
+    p.add_argument("--map", metavar="FILE.yaml", help="a ROS map_server map (YAML beside its PGM/PNG) instead")
+    p.add_argument("--resolution", type=float, default=0.05, metavar="M",
+                   help="cell size in m for a rasterized scenario (default 0.05)")
+    add_service_arguments(p)
+
+
+def main(args: argparse.Namespace) -> int:
+    grid = load_grid(args.scenario, args.map, args.resolution)
+    source = args.map or args.scenario or DEFAULT_SCENARIO
+    return run_service("mapserver", args, lambda node: serve(node, grid, source))
+
+
+def serve(node: Node, grid: Grid, source: str = "") -> int:
+    pubs = {key: node.publisher(key) for key in topics.publishes("mapserver")}
+    for key, msg in map_messages(grid, source):
+        if key == "rosout":
+            log.info(msg.msg)
+        pubs[key].put(msg)
+    while not node.stop.wait(0.5):
+        pass
+    return 0
