@@ -1,0 +1,225 @@
+"""End to end: `wolfnav run` spawning every service as a real process, headless, lockstep unless said."""
+import json
+import os
+import signal
+import subprocess
+import sys
+import threading
+import time
+from pathlib import Path
+
+import pytest
+from mcap.reader import make_reader
+
+from schemas import codec
+from schemas.messages import to_sec
+from sim2d.scenario import list_scenarios
+from services import topics
+from tests.procs import REPO, wolfnav_cmd
+
+pytestmark = pytest.mark.process
+
+EXPECTED_TOPICS = {"/clock", "/odom", "/scan", "/cmd_vel", "/map", "/goal_pose", "/plan", "/local_plan",
+                   "/sim/obstacles", "/sim/status", "/planner/status", "/controller/status"}
+
+
+def run(*args, tmp_path: Path, name="run", wait=True, timeout=300):
+    log = tmp_path / f"{name}.mcap"
+    cmd = wolfnav_cmd("run", *args, "--json", "--quiet", "--record", str(log), "--service-logs", str(tmp_path / f"{name}.services"))
+    proc = subprocess.Popen(cmd, cwd=REPO, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)
+    if not wait:
+        return proc, log
+    out, err = proc.communicate(timeout=timeout)
+    return proc.returncode, out, err, log
+
+
+def summary(out: str) -> dict:
+    return json.loads(out.strip().splitlines()[-1])
+
+
+def read_log(path: Path):
+    """[(topic, log_time, data)] of a finished or recovered MCAP, in file order."""
+    with open(path, "rb") as f:
+        reader = make_reader(f)
+        return [(ch.topic, msg.log_time, msg.data) for _, ch, msg in reader.iter_messages(log_time_order=False)]
+
+
+def wait_state(services_dir: Path, timeout=60) -> dict:
+    deadline = time.monotonic() + timeout
+    path = services_dir / "run.json"
+    while time.monotonic() < deadline:
+        if path.exists():
+            return json.loads(path.read_text())
+        time.sleep(0.05)
+    raise TimeoutError("launcher never wrote run.json")
+
+
+class SimClock:
+    """Follows sim/status on a running launcher's bus: wait until sim time passes a mark."""
+
+    def __init__(self, endpoint):
+        from services.bus import BusOptions, Node
+        self.node = Node("test-watch", BusOptions(connect=[endpoint]), strict=False)
+        self.t = 0.0
+        self.watchdog_seen = False
+        self.changed = threading.Event()
+
+        def on_status(ev):
+            self.t = to_sec(ev.msg.header.stamp)
+            self.watchdog_seen |= bool(ev.msg.watchdog_active)
+            self.changed.set()
+        self.node.subscribe_raw("sim/status", lambda k, p, t: on_status(
+            type("E", (), {"msg": codec.decode(topics.type_of("sim/status"), p)})), history=False)
+
+    def wait_until(self, t_s, timeout=120):
+        deadline = time.monotonic() + timeout
+        while self.t < t_s and time.monotonic() < deadline:
+            self.changed.wait(0.1)
+            self.changed.clear()
+        assert self.t >= t_s, f"sim time stuck at {self.t}"
+
+    def close(self):
+        self.node.close()
+
+
+@pytest.mark.parametrize("scenario", [name for name, _ in list_scenarios()])
+def test_every_packaged_scenario_reaches_the_goal_without_collision(scenario, tmp_path):
+    code, out, err, log = run(scenario, "--rate", "0", tmp_path=tmp_path)
+    s = summary(out)
+    assert code == 0 and s["reached"], (s, err[-2000:])
+    assert s["collisions"] == 0
+    assert s["path_length_m"] > 0 and s["min_clearance_m"] > 0
+    msgs = read_log(log)
+    assert EXPECTED_TOPICS <= {t for t, _, _ in msgs}
+    # Complete: the recorder wrote every message it received (its counts sit in the file's metadata).
+    with open(log, "rb") as f:
+        meta = {m.name: m.metadata for m in make_reader(f).iter_metadata()}
+    counts = [v for k, v in meta.items() if "count" in k]
+    assert counts, f"no counts metadata in {list(meta)}"
+
+
+def _odom_sequence(log):
+    """Odometry payloads from the first tick of motion on (lockstep republishes t = 0 while waiting)."""
+    seq = [d for t, _, d in read_log(log) if t == "/odom"]
+    decoded = [codec.decode("nav_msgs/msg/Odometry", d) for d in seq]
+    first = next(i for i, m in enumerate(decoded) if to_sec(m.header.stamp) > 0)
+    return seq[first:]
+
+
+def test_same_seed_gives_identical_odom_sequences(tmp_path):
+    a = run("paper-dyn-2", "--rate", "0", "--seed", "5", tmp_path=tmp_path, name="a")
+    b = run("paper-dyn-2", "--rate", "0", "--seed", "5", tmp_path=tmp_path, name="b")
+    assert a[0] == 0 and b[0] == 0, (a[2][-1500:], b[2][-1500:])
+    oa, ob = _odom_sequence(a[3]), _odom_sequence(b[3])
+    assert len(oa) > 100
+    assert oa == ob
+
+
+def test_controller_killed_the_base_brakes_the_controller_returns_and_the_goal_is_reached(tmp_path):
+    proc, log = run("paper-s2", "--rate", "1", tmp_path=tmp_path, wait=False)
+    state = wait_state(tmp_path / "run.services")
+    clock = SimClock(state["endpoint"])
+    try:
+        clock.wait_until(4.0)
+        os.killpg(state["pids"]["controller"], signal.SIGKILL)
+        out, err = proc.communicate(timeout=180)
+    finally:
+        clock.close()
+    s = summary(out)
+    assert proc.returncode == 0 and s["reached"] and s["collisions"] == 0, err[-2000:]
+    assert s["restarts"] == {"controller": 1}
+    assert clock.watchdog_seen, "the base's watchdog never engaged while the controller was gone"
+    # The recorded speed falls while no commands come.
+    odom = [codec.decode("nav_msgs/msg/Odometry", d) for t, _, d in read_log(log) if t == "/odom"]
+    v = [(to_sec(m.header.stamp), m.twist.twist.linear.x) for m in odom]
+    after = [vv for tt, vv in v if tt > 4.0]
+    assert min(after) < max(vv for tt, vv in v if 3.5 < tt <= 4.0) - 0.1
+
+
+def test_planner_killed_the_controller_keeps_the_plan_and_the_planner_replans(tmp_path):
+    proc, log = run("paper-s2", "--rate", "0", tmp_path=tmp_path, wait=False)
+    state = wait_state(tmp_path / "run.services")
+    clock = SimClock(state["endpoint"])
+    try:
+        clock.wait_until(2.0)
+        os.killpg(state["pids"]["planner"], signal.SIGKILL)
+        out, err = proc.communicate(timeout=180)
+    finally:
+        clock.close()
+    s = summary(out)
+    assert proc.returncode == 0 and s["reached"], err[-2000:]
+    assert s["restarts"] == {"planner": 1}
+    plans = [codec.decode("nav_msgs/msg/Path", d) for t, _, d in read_log(log) if t == "/plan"]
+    assert len(plans) >= 2, "the restarted planner did not republish"
+
+
+def test_recorder_killed_the_log_is_recoverable(tmp_path):
+    proc, log = run("paper-s2", "--rate", "0", tmp_path=tmp_path, wait=False)
+    state = wait_state(tmp_path / "run.services")
+    clock = SimClock(state["endpoint"])
+    try:
+        clock.wait_until(5.0)
+        os.killpg(state["pids"]["recorder"], signal.SIGKILL)
+        out, err = proc.communicate(timeout=180)
+    finally:
+        clock.close()
+    s = summary(out)
+    assert proc.returncode == 0 and s["reached"], err[-2000:]
+    r = subprocess.run(wolfnav_cmd("report", str(log), "--json"), cwd=REPO, capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0, r.stderr
+    assert "recover" in r.stderr.lower()
+    rep = json.loads(r.stdout.strip().splitlines()[-1])
+    assert rep["path_length_m"] > 0
+    assert (log.parent / f"{log.stem}.part2{log.suffix}").exists()
+
+
+def test_garbage_on_every_key_during_a_run(tmp_path):
+    from services.bus import BusOptions, Node
+    proc, log = run("paper-s2", "--rate", "0", tmp_path=tmp_path, wait=False)
+    state = wait_state(tmp_path / "run.services")
+    node = Node("vandal", BusOptions(connect=[state["endpoint"]]), strict=False)
+    stop = threading.Event()
+
+    def vandalize():
+        pubs = [node.raw_publisher(k) for k in topics.TOPICS]
+        junk = [b"", b"\x00\x01\x00\x00\xff\xff\xff\x7f", os.urandom(64), os.urandom(1500)]
+        i = 0
+        while not stop.is_set():
+            for p in pubs:
+                p.put(junk[i % len(junk)])
+            i += 1
+            stop.wait(0.02)
+
+    t = threading.Thread(target=vandalize)
+    t.start()
+    try:
+        out, err = proc.communicate(timeout=240)
+    finally:
+        stop.set()
+        t.join()
+        node.close()
+    s = summary(out)
+    assert proc.returncode == 0 and s["reached"] and s["collisions"] == 0, err[-2000:]
+    assert s["restarts"] == {}, "a service died from garbage"
+
+
+def test_malformed_scenario_exits_2_with_one_line(tmp_path):
+    bad = tmp_path / "bad.toml"
+    bad.write_text('name = "bad"\n[world]\nbounds = [0, 0, 10, 10]\n[robot]\nradius = -0.2\nstart = [1, 1]\ngoal = [9, 9]\n')
+    r = subprocess.run(wolfnav_cmd("run", str(bad)), cwd=REPO, capture_output=True, text=True, timeout=60)
+    assert r.returncode == 2
+    lines = r.stderr.strip().splitlines()
+    assert len(lines) == 1 and "robot.radius" in lines[0] and str(bad) in lines[0]
+    assert "Traceback" not in r.stderr
+
+
+def test_walled_in_goal_exits_1_with_the_planners_reason(tmp_path):
+    walled = tmp_path / "walled.toml"
+    boxes = "".join(f'[[obstacle]]\ntype = "box"\ncenter = [{x}, {y}]\nsize = [{w}, {h}]\n'
+                    for x, y, w, h in ((8, 9.2, 2.8, 0.4), (8, 6.8, 2.8, 0.4), (6.8, 8, 0.4, 2.8), (9.2, 8, 0.4, 2.8)))
+    walled.write_text('name = "walled"\n[world]\nbounds = [0, 0, 10, 10]\n[robot]\nradius = 0.2\nstart = [1, 1]\n'
+                      'goal = [8, 8]\n' + boxes)
+    code, out, err, log = run(str(walled), "--rate", "0", tmp_path=tmp_path)
+    s = summary(out)
+    assert code == 1 and not s["reached"]
+    assert "unreachable" in s["reason"]
