@@ -1,0 +1,113 @@
+"""The recorder and replay as real processes over a loopback router."""
+from __future__ import annotations
+
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+
+from services.logs.reader import read_log
+from tests.logs._logs import map_bytes, odom_bytes, scan_bytes, small_log
+from tests.procs import kill, spawn, stop
+
+pytestmark = pytest.mark.process
+KEYS = ("scan", "odom", "not/in/the/table")
+
+
+def _publishers(node):
+    pubs = {k: node.raw_publisher(k) for k in KEYS}
+    for k, p in pubs.items():
+        deadline = time.monotonic() + 10
+        while not p.matching_status.matching:
+            assert time.monotonic() < deadline, f"the recorder never subscribed to {k}"
+            time.sleep(0.005)
+    return pubs
+
+
+def _wait_recorded(path, want: dict, timeout_s=10.0):
+    """Poll the growing file (streaming read) until it holds `want` messages per key."""
+    deadline = time.monotonic() + timeout_s
+    while True:
+        try:
+            got = {k: len(read_log(path).of(k)) for k in want}
+        except Exception:
+            got = {}
+        if got == want or time.monotonic() > deadline:
+            return got
+        time.sleep(0.05)
+
+
+def test_recorder_counts_match_and_sigint_finishes_the_file(router, bus, tmp_path):
+    path = str(tmp_path / "rec.mcap")
+    proc = spawn(["recorder", "-o", path, "--meta", "robot_radius_m=0.2"], router)
+    node = bus("test", strict=False)
+    latched = node.raw_publisher("map", latched=True)
+    latched.put(map_bytes())
+    pubs = _publishers(node)
+    n = 300
+    for k in range(n):
+        pubs["scan"].put(scan_bytes(k * 0.1))
+        pubs["odom"].put(odom_bytes(k * 0.1))
+        pubs["not/in/the/table"].put(b"x%d" % k)
+    want = {"scan": n, "odom": n, "not/in/the/table": n, "map": 1}
+    assert _wait_recorded(path, want) == want
+    assert stop(proc) == 0, proc.stderr.read().decode()
+    log = read_log(path)
+    assert not log.recovered and log.profile == "ros2"
+    assert log.meta["robot_radius_m"] == "0.2"
+    for key, count in want.items():
+        assert log.counts[f"received/{key}"] == log.counts[f"written/{key}"] == str(count)
+        assert len(log.of(key)) == count
+    assert [m.data for m in log.of("scan")] == [scan_bytes(k * 0.1) for k in range(n)]
+    assert log.of("not/in/the/table")[0].type == ""
+    assert "received/written per key" in proc.stderr.read().decode()
+
+
+def test_sigkill_leaves_a_file_recoverable_up_to_the_last_second(router, bus, tmp_path):
+    path = str(tmp_path / "killed.mcap")
+    proc = spawn(["recorder", "-o", path], router)
+    node = bus("test", strict=False)
+    pubs = _publishers(node)
+    t_end = time.monotonic() + 2.0
+    k = 0
+    while time.monotonic() < t_end:
+        pubs["odom"].put(odom_bytes(k * 0.01))
+        k += 1
+        time.sleep(0.005)  # a 200 Hz stream
+    assert _wait_recorded(path, {"odom": k}, timeout_s=5.0)["odom"] >= 1
+    kill_ns = time.time_ns()
+    kill(proc)
+    log = read_log(path)
+    assert log.recovered
+    last = max(m.log_time_ns for m in log.messages)
+    assert kill_ns - last < 1_000_000_000, f"lost {(kill_ns - last) / 1e9:.2f} s"
+    rep = subprocess.run([sys.executable, "-m", "services.cli", "report", path, "--json"], capture_output=True, text=True,
+                         timeout=60)
+    assert rep.returncode == 0 and "recovered" in rep.stderr and rep.stderr.count("\n") == 1
+    play = spawn(["replay", path, "--rate", "0", "--wait-s", "0"], router)
+    assert play.wait(30) == 0, play.stderr.read().decode()
+
+
+def test_replay_reproduces_bytes_order_and_timing(router, bus, tmp_path):
+    path = str(tmp_path / "short.mcap")
+    small_log(path, seconds=2.0)
+    recorded = read_log(path).messages
+    got = []
+    node = bus("listener", strict=False)
+    node.subscribe_raw("**", lambda key, data, ns: got.append((key, data, ns)), history=False)
+    proc = spawn(["replay", path, "--rate", "1"], router)
+    assert proc.wait(30) == 0, proc.stderr.read().decode()
+    deadline = time.monotonic() + 5
+    while len(got) < len(recorded) and time.monotonic() < deadline:
+        time.sleep(0.01)
+    assert [(k, d) for k, d, _ in got] == [(m.key, m.data) for m in recorded]
+    # arrival offsets against the recording's, aligned on their median (not on the first message,
+    # whose delivery also pays for zenoh's first routing): a loaded test machine may stall a
+    # process for a moment, so 95 % of the messages must be within 10 ms and the median within 2 ms
+    t_rec = np.array([m.log_time_ns for m in recorded], dtype=float) * 1e-9
+    t_got = np.array([ns for _, _, ns in got], dtype=float) * 1e-9
+    err = (t_got - t_rec) - np.median(t_got - t_rec)
+    assert np.median(np.abs(err)) < 0.002
+    assert np.percentile(np.abs(err), 95) < 0.010, f"timing off by up to {np.abs(err).max() * 1e3:.1f} ms"
