@@ -1,0 +1,91 @@
+"""Run `wolfnav run ... --json` as a child process and read its summary; several at once with `run_many`.
+
+    spec = RunSpec("paper-dyn-6", controller="dwa", seed=2, record="logs/bench/x.mcap")
+    summary = run_one(spec)                 # the run's JSON keys (CONTRACT §2) plus wall_s, exit_code
+    summaries = run_many(specs, jobs=2, on_done=lambda spec, summary: ...)
+
+Each run is its own launcher with its own router on a free port, so runs do not share a bus and
+may overlap. Lockstep runs (`rate=0`) are deterministic whatever the machine's load, so `jobs`
+changes the wall time only. On the 2-core dev machine two lockstep runs at once finish the batch
+about 1.5x sooner than one at a time; more than two only queue behind each other. A run at real
+time (`rate=1`) should run alone: a loaded machine adds to its latencies.
+"""
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+import time
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass, field
+from typing import Callable, Iterable
+
+WALL_MARGIN_S = 120.0  # wall seconds beyond the sim timeout before a child counts as hung
+
+
+@dataclass(frozen=True)
+class RunSpec:
+    scenario: str
+    planner: str = "gsgwo"
+    controller: str = "idwa"
+    seed: int = 0
+    rate: float = 0.0
+    timeout_s: float = 120.0  # sim seconds
+    record: str | None = None  # MCAP path; None: --no-record
+    flags: tuple[str, ...] = field(default=())  # e.g. ("--no-adaptive-speed",)
+
+    def argv(self) -> list[str]:
+        cmd = [sys.executable, "-m", "services.cli", "run", self.scenario, "--planner", self.planner,
+               "--controller", self.controller, "--seed", str(self.seed), "--rate", f"{self.rate:g}",
+               "--timeout", f"{self.timeout_s:g}", "--json", "--quiet", *self.flags]
+        cmd += ["--record", self.record] if self.record else ["--no-record"]
+        return cmd
+
+
+def run_one(spec: RunSpec) -> dict:
+    """One `wolfnav run --json`: its summary with `wall_s` (whole process) and `exit_code` added.
+
+    A child that prints no JSON (crash, exit 2, hang) gives {"reached": False, "reason": ...} so a
+    batch goes on; the reason carries the last line of its stderr.
+    """
+    t0 = time.perf_counter()
+    try:
+        proc = subprocess.run(spec.argv(), capture_output=True, text=True,
+                              timeout=(spec.timeout_s / spec.rate if spec.rate > 0 else spec.timeout_s) + WALL_MARGIN_S)
+    except subprocess.TimeoutExpired:
+        return {"reached": False, "collisions": 0, "reason": "hung (wall timeout)", "exit_code": None,
+                "wall_s": time.perf_counter() - t0}
+    wall = time.perf_counter() - t0
+    summary = _last_json(proc.stdout)
+    if summary is None:
+        tail = (proc.stderr.strip().splitlines() or ["no output"])[-1]
+        summary = {"reached": False, "collisions": 0, "reason": f"no summary (exit {proc.returncode}): {tail}"}
+    summary["exit_code"] = proc.returncode
+    summary["wall_s"] = wall
+    return summary
+
+
+def _last_json(stdout: str) -> dict | None:
+    for line in reversed(stdout.strip().splitlines()):
+        line = line.strip()
+        if line.startswith("{"):
+            try:
+                return json.loads(line)
+            except json.JSONDecodeError:
+                return None
+    return None
+
+
+def run_many(specs: Iterable[RunSpec], jobs: int = 1,
+             on_done: Callable[[RunSpec, dict], None] | None = None) -> list[dict]:
+    """Every spec's summary, in the order given; `jobs` children at a time."""
+    specs = list(specs)
+
+    def one(spec: RunSpec) -> dict:
+        summary = run_one(spec)
+        if on_done is not None:
+            on_done(spec, summary)
+        return summary
+
+    with ThreadPoolExecutor(max_workers=max(1, jobs)) as pool:
+        return list(pool.map(one, specs))
