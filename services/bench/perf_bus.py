@@ -15,19 +15,13 @@ import threading
 import time
 
 from services.bus import BusOptions, Node
+from services.netutil import free_port
 
 PAYLOAD_BYTES = 1504  # a 360-beam LaserScan in CDR
 
 
-def _free_port() -> int:
-    import socket
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
 def latency(count: int, period_s: float = 0.0005) -> dict:
-    port = _free_port()
+    port = free_port()
     endpoint = f"tcp/127.0.0.1:{port}"
     env = dict(os.environ, WOLFNAV_CONNECT=endpoint)
     env.pop("WOLFNAV_LISTEN", None)

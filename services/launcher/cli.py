@@ -17,7 +17,6 @@ import logging
 import math
 import os
 import signal
-import socket
 import sys
 import time
 from pathlib import Path
@@ -28,6 +27,7 @@ from services.bus.service import setup_logging
 from services.errors import InputError
 from services.launcher.monitor import RunMonitor
 from services.launcher.supervisor import ServiceProcess, stop_all
+from services.netutil import free_port
 
 STARTUP_TIMEOUT_S = 60.0  # wall seconds for every service to show its liveliness token
 STALL_TIMEOUT_S = 30.0  # wall seconds without sim/status before the run counts as stalled
@@ -54,12 +54,6 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--quiet", action="store_true", help="no progress line")
 
 
-def _free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
 def _utc_stamp() -> str:
     return dt.datetime.now(dt.timezone.utc).strftime("%Y%m%dT%H%M%SZ")
 
@@ -83,8 +77,8 @@ def _services(args, scenario_ref: str, record: Path | None, logs_dir: Path, env:
                                     "--meta", f"planner={args.planner}", "--meta", f"controller={args.controller}",
                                     "--meta", f"seed={args.seed}", "--meta", f"rate={args.rate:g}"]))
     out.append(svc("mapserver", ["mapserver", scenario_ref]))
-    out.append(svc("planner", ["planner", "--planner", args.planner, "--seed", str(args.seed), "--scenario", scenario_ref]))
-    ctrl = ["controller", "--controller", args.controller, "--scenario", scenario_ref]
+    out.append(svc("planner", ["planner", "--planner", args.planner, "--seed", str(args.seed), "--scenario", scenario_ref] + ["--lockstep"] * (args.rate == 0)))
+    ctrl = ["controller", "--controller", args.controller, "--scenario", scenario_ref] + ["--lockstep"] * (args.rate == 0)
     if args.no_adaptive_speed:
         ctrl.append("--no-adaptive-speed")
     if args.no_path_offset:
@@ -134,7 +128,7 @@ def main(args: argparse.Namespace) -> int:
     logs_dir = Path(args.service_logs) if args.service_logs else (
         (record.parent if record else Path("logs")) / f"{(record.stem if record else scenario.name + '-' + _utc_stamp())}.services")
 
-    port = _free_port()
+    port = free_port()
     endpoint = f"tcp/127.0.0.1:{port}"
     env = dict(os.environ, WOLFNAV_CONNECT=endpoint, WOLFNAV_LISTEN="tcp/127.0.0.1:0", PYTHONUNBUFFERED="1")
     env.pop("WOLFNAV_ZENOH_CONFIG", None)

@@ -115,19 +115,25 @@ def test_same_seed_gives_identical_odom_sequences(tmp_path):
     assert oa == ob
 
 
-def test_controller_killed_the_base_brakes_the_controller_returns_and_the_goal_is_reached(tmp_path):
-    proc, log = run("paper-s2", "--rate", "1", tmp_path=tmp_path, wait=False)
+def kill_mid_run(tmp_path, service, at_s, rate):
+    """Start a paper-s2 run, SIGKILL `service` once sim time passes at_s, let the run finish."""
+    proc, log = run("paper-s2", "--rate", rate, tmp_path=tmp_path, wait=False)
     state = wait_state(tmp_path / "run.services")
     clock = SimClock(state["endpoint"])
     try:
-        clock.wait_until(4.0)
-        os.killpg(state["pids"]["controller"], signal.SIGKILL)
+        clock.wait_until(at_s)
+        os.killpg(state["pids"][service], signal.SIGKILL)
         out, err = proc.communicate(timeout=180)
     finally:
         clock.close()
     s = summary(out)
     assert proc.returncode == 0 and s["reached"] and s["collisions"] == 0, err[-2000:]
-    assert s["restarts"] == {"controller": 1}
+    assert s["restarts"] == {service: 1}
+    return clock, log
+
+
+def test_controller_killed_the_base_brakes_the_controller_returns_and_the_goal_is_reached(tmp_path):
+    clock, log = kill_mid_run(tmp_path, "controller", 4.0, "1")
     assert clock.watchdog_seen, "the base's watchdog never engaged while the controller was gone"
     # The recorded speed falls while no commands come.
     odom = [codec.decode("nav_msgs/msg/Odometry", d) for t, _, d in read_log(log) if t == "/odom"]
@@ -137,34 +143,13 @@ def test_controller_killed_the_base_brakes_the_controller_returns_and_the_goal_i
 
 
 def test_planner_killed_the_controller_keeps_the_plan_and_the_planner_replans(tmp_path):
-    proc, log = run("paper-s2", "--rate", "0", tmp_path=tmp_path, wait=False)
-    state = wait_state(tmp_path / "run.services")
-    clock = SimClock(state["endpoint"])
-    try:
-        clock.wait_until(2.0)
-        os.killpg(state["pids"]["planner"], signal.SIGKILL)
-        out, err = proc.communicate(timeout=180)
-    finally:
-        clock.close()
-    s = summary(out)
-    assert proc.returncode == 0 and s["reached"], err[-2000:]
-    assert s["restarts"] == {"planner": 1}
-    plans = [codec.decode("nav_msgs/msg/Path", d) for t, _, d in read_log(log) if t == "/plan"]
+    clock, log = kill_mid_run(tmp_path, "planner", 2.0, "0")
+    plans = [t for t, _, _ in read_log(log) if t == "/plan"]
     assert len(plans) >= 2, "the restarted planner did not republish"
 
 
 def test_recorder_killed_the_log_is_recoverable(tmp_path):
-    proc, log = run("paper-s2", "--rate", "0", tmp_path=tmp_path, wait=False)
-    state = wait_state(tmp_path / "run.services")
-    clock = SimClock(state["endpoint"])
-    try:
-        clock.wait_until(5.0)
-        os.killpg(state["pids"]["recorder"], signal.SIGKILL)
-        out, err = proc.communicate(timeout=180)
-    finally:
-        clock.close()
-    s = summary(out)
-    assert proc.returncode == 0 and s["reached"], err[-2000:]
+    clock, log = kill_mid_run(tmp_path, "recorder", 5.0, "0")
     r = subprocess.run(wolfnav_cmd("report", str(log), "--json"), cwd=REPO, capture_output=True, text=True, timeout=120)
     assert r.returncode == 0, r.stderr
     assert "recover" in r.stderr.lower()
