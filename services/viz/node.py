@@ -31,10 +31,12 @@ def serve(node: Node, viz: RerunLogger) -> int:
     inbox: "queue.SimpleQueue[tuple[str, bytes]]" = queue.SimpleQueue()
     node.subscribe_raw("**", lambda key, payload, _ns: inbox.put((key, payload)), history=True)
     shown = 0
-    while not node.stop.is_set():
+    while True:
         try:
-            key, payload = inbox.get(timeout=0.1)
+            key, payload = inbox.get(timeout=0.1) if not node.stop.is_set() else inbox.get_nowait()
         except queue.Empty:
+            if node.stop.is_set():
+                break  # stopping, and what had arrived is drawn
             continue
         t = topics.TOPICS.get(key)
         if t is None:
