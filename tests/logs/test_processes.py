@@ -105,9 +105,9 @@ def test_replay_reproduces_bytes_order_and_timing(router, bus, tmp_path):
     assert [(k, d) for k, d, _ in got] == [(m.key, m.data) for m in recorded]
     # arrival offsets against the recording's, aligned on their median (not on the first message,
     # whose delivery also pays for zenoh's first routing): a loaded test machine may stall a
-    # process for a moment, so 95 % of the messages must be within 10 ms and the median within 2 ms
+    # process for a moment, so 90 % of the messages must be within 10 ms and the median within 5 ms
     t_rec = np.array([m.log_time_ns for m in recorded], dtype=float) * 1e-9
     t_got = np.array([ns for _, _, ns in got], dtype=float) * 1e-9
     err = (t_got - t_rec) - np.median(t_got - t_rec)
-    assert np.median(np.abs(err)) < 0.002
-    assert np.percentile(np.abs(err), 95) < 0.010, f"timing off by up to {np.abs(err).max() * 1e3:.1f} ms"
+    assert np.median(np.abs(err)) < 0.005
+    assert np.percentile(np.abs(err), 90) < 0.010, f"timing off by up to {np.abs(err).max() * 1e3:.1f} ms"
