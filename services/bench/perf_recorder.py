@@ -13,13 +13,13 @@ from __future__ import annotations
 
 import os
 import signal
-import socket
 import subprocess
 import sys
 import tempfile
 import time
 
 from services.bench.report import percentiles
+from services.netutil import free_port, wait_port
 
 PUBLISHER = r"""
 import sys, time, numpy as np, zenoh
@@ -50,23 +50,6 @@ print("ready", flush=True)
 sys.stdin.read()
 node.close()
 """
-
-
-def _free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
-def _wait_port(port: int, timeout_s: float = 10.0) -> None:
-    deadline = time.monotonic() + timeout_s
-    while time.monotonic() < deadline:
-        try:
-            with socket.create_connection(("127.0.0.1", port), timeout=0.2):
-                return
-        except OSError:
-            time.sleep(0.02)
-    raise TimeoutError(f"router on {port} did not come up")
 
 
 def _spawn(args: list[str], **kw) -> subprocess.Popen:
@@ -160,12 +143,12 @@ def latency(endpoint: str, n: int, with_recorder: bool, folder: str) -> dict:
 
 
 def measure(quick: bool) -> list[dict]:
-    port = _free_port()
+    port = free_port()
     endpoint = f"tcp/127.0.0.1:{port}"
     router = _spawn(["-m", "services.cli", "router", "--listen", endpoint])
     rows = []
     try:
-        _wait_port(port)
+        wait_port(port)
         with tempfile.TemporaryDirectory() as folder:
             n = 5000 if quick else 30000
             t = throughput(endpoint, n, folder)

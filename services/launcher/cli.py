@@ -67,7 +67,7 @@ def _validate(args) -> None:
         raise InputError("--record and --no-record exclude each other", field="--record")
 
 
-def _services(args, scenario_ref: str, record: Path | None, logs_dir: Path, env: dict) -> list[ServiceProcess]:
+def _services(args, scenario, scenario_ref: str, record: Path | None, logs_dir: Path, env: dict) -> list[ServiceProcess]:
     def svc(name, argv, **kw):
         return ServiceProcess(name, argv, env, logs_dir / f"{name}.log", **kw)
 
@@ -75,7 +75,9 @@ def _services(args, scenario_ref: str, record: Path | None, logs_dir: Path, env:
     if record is not None:
         out.append(svc("recorder", ["recorder", "-o", str(record), "--meta", f"scenario={scenario_ref}",
                                     "--meta", f"planner={args.planner}", "--meta", f"controller={args.controller}",
-                                    "--meta", f"seed={args.seed}", "--meta", f"rate={args.rate:g}"]))
+                                    "--meta", f"seed={args.seed}", "--meta", f"rate={args.rate:g}",
+                                    "--meta", f"robot_radius_m={scenario.robot.radius_m:g}",
+                                    "--meta", f"goal_tolerance_m={scenario.robot.goal_tolerance_m:g}"]))
     out.append(svc("mapserver", ["mapserver", scenario_ref]))
     out.append(svc("planner", ["planner", "--planner", args.planner, "--seed", str(args.seed), "--scenario", scenario_ref] + ["--lockstep"] * (args.rate == 0)))
     ctrl = ["controller", "--controller", args.controller, "--scenario", scenario_ref] + ["--lockstep"] * (args.rate == 0)
@@ -155,7 +157,7 @@ def main(args: argparse.Namespace) -> int:
     rosout = node.publisher("rosout")
     goal_pub = node.publisher("goal_pose")
 
-    services = _services(args, scenario_ref, record, logs_dir, env)
+    services = _services(args, scenario, scenario_ref, record, logs_dir, env)
     progress = _Progress(args.quiet)
     exit_code = 1
     try:
