@@ -137,3 +137,23 @@ def test_service_exits_zero_on_sigterm(router):
     assert "routing" in line
     os.killpg(proc.pid, signal.SIGTERM)
     assert proc.wait(10) == 0
+
+
+def test_late_joiners_get_map_goal_and_plan_at_once(router, bus):
+    from services.bus.probe import sample_message
+    early = bus("launcher")
+    goal = early.publisher("goal_pose")
+    goal.put(sample_message("goal_pose", 1))
+    mapper = bus("mapserver")
+    mapper.publisher("map").put(sample_message("map", 2))
+    planner = bus("planner")
+    planner.publisher("plan").put(sample_message("plan", 3))
+    # Published before anyone listened; a subscriber that joins now still gets each one.
+    late = bus("viz")
+    got = {}
+    ev = threading.Event()
+    for key in ("goal_pose", "map", "plan"):
+        late.subscribe(key, lambda e: (got.__setitem__(e.key, e.msg), len(got) == 3 and ev.set()))
+    assert ev.wait(10), f"late joiner got only {sorted(got)}"
+    for key, i in (("goal_pose", 1), ("map", 2), ("plan", 3)):
+        assert codec.encode(topics.type_of(key), got[key]) == codec.encode(topics.type_of(key), sample_message(key, i))
