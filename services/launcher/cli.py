@@ -87,7 +87,11 @@ def _services(args, scenario, scenario_ref: str, record: Path | None, logs_dir: 
         ctrl.append("--no-path-offset")
     out.append(svc("controller", ctrl))
     if args.viz:
-        out.append(svc("viz", ["viz"] + (["-o", str(record.with_suffix(".rrd"))] if record else [])))
+        viz = ["viz", "--robot-radius", f"{scenario.robot.radius_m:g}"]
+        if not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
+            # Headless: keep the live view as a file beside the log instead of a viewer window.
+            viz += ["-o", str((record or logs_dir / scenario.name).with_suffix(".rrd"))]
+        out.append(svc("viz", viz))
     out.append(svc("sim", ["sim", scenario_ref, "--rate", f"{args.rate:g}", "--seed", str(args.seed)], restartable=False))
     return out
 

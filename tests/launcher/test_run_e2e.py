@@ -208,3 +208,15 @@ def test_walled_in_goal_exits_1_with_the_planners_reason(tmp_path):
     s = summary(out)
     assert code == 1 and not s["reached"]
     assert "unreachable" in s["reason"]
+
+
+def test_viz_headless_writes_a_valid_rerun_recording(tmp_path):
+    env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY")}
+    log = tmp_path / "viz.mcap"
+    r = subprocess.run(wolfnav_cmd("run", "paper-dyn-1", "--rate", "0", "--viz", "--json", "--quiet", "--record", str(log)),
+                       cwd=REPO, capture_output=True, text=True, timeout=300, env=env)
+    assert r.returncode == 0, r.stderr[-2000:]
+    rrd = log.with_suffix(".rrd")
+    assert rrd.exists() and rrd.stat().st_size > 0
+    v = subprocess.run([sys.executable, "-m", "rerun", "rrd", "verify", str(rrd)], capture_output=True, text=True, timeout=120)
+    assert v.returncode == 0, v.stderr
