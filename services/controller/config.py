@@ -16,7 +16,9 @@ from sim2d.model import RobotLimits
 class ControllerConfig:
     limits: RobotLimits = field(default_factory=RobotLimits)  # Table 4, braking from sim2d
     robot_radius_m: float = 0.2
-    safety_margin_m: float = 0.05  # kept free around the disc; also covers the distance-field error
+    safety_margin_m: float = 0.05  # R_c = radius + this in (26) (dense gaps); covers the distance-field error
+    contact_margin_m: float = 0.1  # a rollout pose nearer than this (and nearer than now) is a contact
+    contact_time_s: float = 2.0  # a pair is admissible only with no contact within this time (and (24))
 
     # sampling and rollouts (Sec. 4)
     control_period_s: float = 0.1  # Δt of (21) and (23), Table 4
@@ -46,6 +48,8 @@ class ControllerConfig:
     local_goal_radius_m: float = 0.5  # switch to the next key node inside this radius
     pass_radius_m: float = 1.5  # ... or when past the node and this close to it
     goal_tolerance_m: float = 0.25  # scenario's goal_tolerance
+    goal_reach_fraction: float = 0.5  # a rollout within this fraction of the tolerance has reached the goal
+    goal_approach_radius_m: float = 1.5  # within this of the goal: aim at it, and the turning cap applies
 
     # input freshness
     stale_after_s: float = 0.5

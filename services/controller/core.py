@@ -140,13 +140,12 @@ class Controller:
     def _plan(self, inp: Input, goal: tuple[float, float]) -> Output:
         cfg, lim, dt = self.config, self.config.limits, self.config.control_period_s
         v0, w0 = inp.velocity
-        target, next_target, reach = self._targets(goal)
+        target, next_target, reach = self._targets(goal, inp.pose)
         final = next_target is None
 
         win = window.dynamic_window(v0, w0, lim, dt)
-        if final:  # slow down so as to be able to stop at the goal, like an obstacle there
-            d_goal = math.hypot(goal[0] - inp.pose[0], goal[1] - inp.pose[1])
-            cap = math.sqrt(2.0 * lim.max_decel_mps2 * max(d_goal - 0.5 * cfg.goal_tolerance_m, 0.0))
+        if final:  # the goal approach rule: a speed from which the goal can be stopped at and turned into
+            cap = window.approach_speed(inp.pose, goal, reach, lim, cfg.goal_approach_radius_m)
             win = window.Window(win.v_lo, max(win.v_lo, min(win.v_hi, cap)), win.w_lo, win.w_hi)
         v, w = window.sample(win, cfg.v_samples, cfg.w_samples)
         local = window.rollout(v, w, dt, cfg.steps)
@@ -154,11 +153,16 @@ class Controller:
         ret = density.returns_from_scan(inp.scan.ranges, inp.scan.angle_min, inp.scan.angle_increment,
                                         inp.scan.range_min, inp.scan.range_max)
         reach_m = cfg.clearance_cap_m + cfg.robot_radius_m
-        refine_m = cfg.inflation_m + 3.0 * cfg.grid_resolution_m  # exact enough where contact is decided
+        # exact enough where contact is decided
+        refine_m = cfg.robot_radius_m + max(cfg.safety_margin_m, cfg.contact_margin_m) + 3.0 * cfg.grid_resolution_m
         clearance = window.point_clearance(local[..., :2], ret.points, reach_m, cfg.grid_resolution_m,
                                            refine_m) - cfg.robot_radius_m
-        free = window.free_length(clearance, v, dt, cfg.safety_margin_m)
-        ok = np.isinf(free) & window.admissible(v, w, free, lim)  # no contact in the horizon, and (24)
+        free, contact = window.free_length(clearance, v, dt, cfg.contact_margin_m, with_index=True)
+        # (24) with Dis the free arc less one period's travel (the command holds for Δt before
+        # braking could start), and no contact sooner than contact_time_s at the pair's speed: a
+        # contact late in the horizon (a wall behind the goal) does not rule a pair out, one within
+        # reach of a moving obstacle's next seconds does.
+        ok = window.admissible(v, w, free - np.abs(v) * dt, lim) & (free >= np.abs(v) * cfg.contact_time_s)
 
         xi = None
         if any(isinstance(c, cr.AdaptiveSpeedCritic) for c in self.critics):
@@ -166,15 +170,15 @@ class Controller:
             min_obs = density.dense_min_obs(ret, cfg.robot_radius_m, cfg.inflation_m, cfg.dense_gap_factor,
                                             cfg.cluster_join_m, cfg.dense_sector_rad)
             xi = density.adaptive_weight(min_obs, ds, cfg.xi_min, cfg.speed_weight)
-        cand = cr.Candidates(v, w, window.to_world(local, inp.pose), clearance.min(axis=1), ok)
+        cand = cr.Candidates(v, w, window.to_world(local, inp.pose), clearance.min(axis=1), ok, contact=contact)
         ctx = cr.Context(target=np.asarray(target, dtype=float), reach_radius_m=reach,
                          next_target=None if final else np.asarray(next_target, dtype=float),
                          v_max_mps=lim.max_speed_mps, path=self._path, xi=1.0 if xi is None else xi)
 
-        if not ok.any():
+        if not ok.any():  # brake along the current arc: the one found free at the last step
             out = self._brake(inp, Status.NO_ADMISSIBLE,
                               f"none of {v.size} candidates is admissible (contact within "
-                              f"{cfg.horizon_s} s or braking limit (24))")
+                              f"{cfg.horizon_s} s or braking limit (24))", keep_curvature=True)
             out.candidates, out.xi, out.local_goal = cand, xi, tuple(map(float, target))
             return out
 
@@ -230,11 +234,16 @@ class Controller:
         self._stuck = False
         self.recovery.active = False
 
-    def _targets(self, goal) -> tuple[tuple[float, float], tuple[float, float] | None, float]:
-        """The local goal, the key node after it (None when it is the goal) and its reach radius."""
-        if self._goals is None or self._goals.next_goal is None:
-            return goal, None, 0.5 * self.config.goal_tolerance_m  # aim inside the tolerance
-        return tuple(self._goals.goal), tuple(self._goals.next_goal), self.config.local_goal_radius_m
+    def _targets(self, goal, xy) -> tuple[tuple[float, float], tuple[float, float] | None, float]:
+        """The local goal, the key node after it (None when it is the goal) and its reach radius.
+
+        Within goal_approach_radius_m of the final goal the target is the goal itself, whatever key
+        node is current: a node just before the goal would otherwise pull the robot past it."""
+        cfg = self.config
+        near = math.hypot(goal[0] - xy[0], goal[1] - xy[1]) <= cfg.goal_approach_radius_m
+        if self._goals is None or self._goals.next_goal is None or near:
+            return goal, None, cfg.goal_reach_fraction * cfg.goal_tolerance_m  # aim inside the tolerance
+        return tuple(self._goals.goal), tuple(self._goals.next_goal), cfg.local_goal_radius_m
 
     def _remaining(self, inp: Input, goal) -> float:
         if self._goals is not None:
@@ -267,13 +276,16 @@ class Controller:
             self._recoveries = 0
         return None
 
-    def _brake(self, inp: Input, status: Status, reason: str, replan: bool = False) -> Output:
-        v, w = window.brake_command(inp.velocity[0], inp.velocity[1], self.config.limits, self.config.control_period_s)
-        return self._command(inp, status, v, w, reason, replan)
+    def _brake(self, inp: Input, status: Status, reason: str, replan: bool = False,
+               keep_curvature: bool = False) -> Output:
+        v, w = window.brake_command(inp.velocity[0], inp.velocity[1], self.config.limits,
+                                    self.config.control_period_s, keep_curvature)
+        return self._command(inp, status, v, w, reason, replan, keep_curvature)
 
-    def _command(self, inp: Input, status: Status, v: float, w: float, reason: str, replan: bool) -> Output:
+    def _command(self, inp: Input, status: Status, v: float, w: float, reason: str, replan: bool,
+                 keep_curvature: bool = False) -> Output:
         cfg = self.config
-        local = window.brake_rollout(v, w, cfg.limits, cfg.control_period_s, cfg.steps)
+        local = window.brake_rollout(v, w, cfg.limits, cfg.control_period_s, cfg.steps, keep_curvature)
         return Output(inp.stamp_s, status, v, w, window.to_world(local, inp.pose), reason=reason,
                       replan_requested=replan,
                       local_goal=None if self._goals is None else tuple(map(float, self._goals.goal)))

@@ -27,6 +27,7 @@ class Candidates:
     poses: np.ndarray  # (N, T + 1, 3) x, y, θ; index 0 is the current pose
     clearance: np.ndarray  # (N,) least surface clearance along the rollout, m (+inf: nothing near)
     admissible: np.ndarray  # (N,) bool: (24) and no contact within the horizon
+    contact: np.ndarray | None = None  # (N,) index of the last pose before a contact (T: none)
     at: np.ndarray | None = None  # (N,) pose index where Head and Mis are taken (evaluation_index)
     scores: dict[str, np.ndarray] = field(default_factory=dict)  # weighted, normalised, per critic
     total: np.ndarray | None = None  # (N,) summed cost, +inf where not admissible
@@ -78,11 +79,19 @@ class HeadingCritic(Critic):
         err = np.abs(_wrap(np.arctan2(aim[:, 1] - p[:, 1], aim[:, 0] - p[:, 0]) - th))
         if ctx.next_target is None:
             err[reached] = 0.0
+        elif reached.any():
+            # Reaching a key node never costs more than pointing at it there: else slowing down so
+            # as not to reach it (and so be judged toward the next node) wins, and the robot stalls
+            # just outside the switch radius.
+            q, t = p[reached], th[reached]
+            at_node = np.abs(_wrap(np.arctan2(ctx.target[1] - q[:, 1], ctx.target[0] - q[:, 0]) - t))
+            err[reached] = np.minimum(err[reached], at_node)
         return err
 
 
 class ClearanceCritic(Critic):
-    """Obs of (25) as a cost: how far the least clearance falls short of `cap_m`."""
+    """Obs of (25) as a cost: how far the least clearance falls short of `cap_m`. (A square of
+    this, steeper near obstacles, was tried: it made the corridor's slalom slower, not faster.)"""
 
     name = "clearance"
 
@@ -128,13 +137,15 @@ class PathOffsetCritic(Critic):
 
 def evaluation_index(cand: Candidates, ctx: Context) -> np.ndarray:
     """The pose where a rollout is judged: the first within reach_radius_m of the target, else
-    the last. A rollout that runs on past a key node is not blamed for where it would be after it
-    (the controller will have switched to the next node by then). Computed once per step."""
+    the last (before a contact, when it has one beyond its braking distance). A rollout that runs
+    on past a key node is not blamed for where it would be after it (the controller will have
+    switched to the next node by then). Computed once per step."""
     if cand.at is None:
         xy = cand.poses[..., :2]
         hit = np.hypot(xy[..., 0] - ctx.target[0], xy[..., 1] - ctx.target[1]) <= ctx.reach_radius_m
         hit[:, -1] = True
-        cand.at = np.argmax(hit, axis=1)
+        at = np.argmax(hit, axis=1)
+        cand.at = at if cand.contact is None else np.minimum(at, cand.contact)
     return cand.at
 
 

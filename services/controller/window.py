@@ -5,6 +5,7 @@ already are, so the distance field needs no transform; `to_world` moves them ont
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -79,18 +80,47 @@ def rollout(v: np.ndarray, w: np.ndarray, dt: float, steps: int) -> np.ndarray:
     return poses
 
 
-def brake_command(v: float, w: float, lim: RobotLimits, dt: float) -> tuple[float, float]:
-    """One period of full braking: v → max(0, v − vb·Δt), |ω| → max(0, |ω| − ωb·Δt)."""
+def brake_command(v: float, w: float, lim: RobotLimits, dt: float,
+                  keep_curvature: bool = False) -> tuple[float, float]:
+    """One period of full braking: v → max(0, v − vb·Δt), |ω| → max(0, |ω| − ωb·Δt).
+
+    keep_curvature: ω falls with v (ω/v kept, within ωb), so the robot stops on the arc it is on,
+    the arc the last step found free for the whole horizon; straightening out instead can run a
+    turning robot into what the arc was bending round."""
     v_next = max(0.0, v - lim.max_decel_mps2 * dt) if v >= 0 else min(0.0, v + lim.max_decel_mps2 * dt)
     w_next = np.sign(w) * max(0.0, abs(w) - lim.max_yaw_decel_rps2 * dt)
+    if keep_curvature and v > 0.0:
+        w_next = float(np.clip(w * v_next / v, w - lim.max_yaw_decel_rps2 * dt, w + lim.max_yaw_decel_rps2 * dt))
     return float(v_next), float(w_next)
 
 
-def brake_rollout(v: float, w: float, lim: RobotLimits, dt: float, steps: int) -> np.ndarray:
+def approach_speed(pose, goal, reach_m: float, lim: RobotLimits, radius_m: float) -> float:
+    """The goal approach rule: the highest speed from which the robot can still get into the goal.
+
+    - Braking: v ≤ sqrt(2·vb·(d − reach)), so that it can stop at the goal as at an obstacle.
+    - Turning, within radius_m of the goal: the arc tangent to the heading through the goal has
+      radius d / (2·sin|α|) (α the bearing of the goal off the heading); v ≤ ωmax · that radius, so
+      the goal lies inside the tightest turn the speed allows instead of on an orbit round it. With
+      the goal behind (|α| > 90°) the cap is 0: turn in place first.
+    """
+    dx, dy = goal[0] - pose[0], goal[1] - pose[1]
+    d = math.hypot(dx, dy)
+    cap = math.sqrt(2.0 * lim.max_decel_mps2 * max(d - reach_m, 0.0))
+    if d <= radius_m:
+        alpha = abs(math.remainder(math.atan2(dy, dx) - pose[2], 2.0 * math.pi))
+        if alpha > 0.5 * math.pi:
+            return 0.0
+        if alpha > 1e-9:
+            cap = min(cap, lim.max_yaw_rate_rps * d / (2.0 * math.sin(alpha)))
+    return cap
+
+
+def brake_rollout(v: float, w: float, lim: RobotLimits, dt: float, steps: int,
+                  keep_curvature: bool = False) -> np.ndarray:
     """Poses (steps + 1, 3) in the robot frame while braking at the limits from (v, ω)."""
     poses = np.zeros((steps + 1, 3))
     for k in range(steps):
-        v, w = brake_command(v, w, lim, dt)
+        v, w = brake_command(v, w, lim, dt, keep_curvature)
         x, y, th = poses[k]
         poses[k + 1] = (x + v * np.cos(th) * dt, y + v * np.sin(th) * dt, th + w * dt)
     return poses
@@ -154,17 +184,22 @@ def point_clearance(query: np.ndarray, points: np.ndarray, reach_m: float, res_m
     return d.reshape(query.shape[:-1])
 
 
-def free_length(clearance: np.ndarray, v: np.ndarray, dt: float, margin_m: float) -> np.ndarray:
+def free_length(clearance: np.ndarray, v: np.ndarray, dt: float, margin_m: float, with_index: bool = False):
     """Arc length (N,) a rollout runs before its first contact, +inf when it has none in the horizon.
 
     clearance (N, T + 1) is the surface clearance per pose. A pose is a contact when it is within
     margin_m and nearer than the current pose, so that a robot already inside the margin may still
     turn in place or move away. The free length stops at the last pose before the contact.
+    with_index: also the index (N,) of the last pose before the contact (T when there is none).
     """
     later = clearance[:, 1:]
     hit = (later <= margin_m) & (later < clearance[:, :1] - 1e-9)
     first = np.argmax(hit, axis=1)
-    return np.where(hit.any(axis=1), np.abs(v) * dt * first, np.inf)
+    any_hit = hit.any(axis=1)
+    free = np.where(any_hit, np.abs(v) * dt * first, np.inf)
+    if with_index:
+        return free, np.where(any_hit, first, later.shape[1])
+    return free
 
 
 def admissible(v: np.ndarray, w: np.ndarray, free_m: np.ndarray, lim: RobotLimits) -> np.ndarray:

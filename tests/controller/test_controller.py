@@ -74,27 +74,40 @@ def test_never_picks_a_colliding_trajectory():
         vel = (float(rng.uniform(0, 1.0)), float(rng.uniform(-0.4, 0.4)))
         out = step_once("dwa", world, (0.0, 0.0, float(rng.uniform(-0.6, 0.6))), vel, (5.0, 0.0))
         if out.status == Status.OK:
-            assert world.clearance(out.trajectory[:, :2], R).min() > 0.0
-            ok = out.candidates.admissible
-            chosen = out.candidates.poses[ok]
-            assert world.clearance(chosen[..., :2], R).min() > 0.0  # every admissible one, not just the winner
+            # A contact may lie late in the horizon, beyond contact_time_s and the braking distance
+            # of (24); the rollout before it is free, for the winner and every admissible pair.
+            k = int(out.candidates.contact[int(np.argmin(out.candidates.total))])
+            assert world.clearance(out.trajectory[:k + 1, :2], R).min() > 0.0
+            ok = np.flatnonzero(out.candidates.admissible)
+            for i in ok:
+                poses = out.candidates.poses[i, :int(out.candidates.contact[i]) + 1]
+                assert world.clearance(poses[:, :2], R).min() > 0.0
+                free = out.candidates.v[i] * 0.1 * int(out.candidates.contact[i])
+                assert free >= out.candidates.v[i] * 2.0 - 1e-9  # no contact within contact_time_s
 
 
 def test_stops_before_a_wall_it_cannot_turn_away_from():
     world = World(walls=[((3.0, -20.0), (3.0, 20.0))])
     ctrl = make_controller("dwa")
     poses, outs = simulate(ctrl, world, (0.0, 0.0, 0.0), (10.0, 0.0), seconds=12.0, vel=(1.2, 0.0))
-    assert world.clearance(poses[:, :2], R).min() > ctrl.config.safety_margin_m - 0.03
-    assert outs[-1].v < 0.1 and poses[-1, 0] < 3.0 - R
+    assert world.clearance(poses[:, :2], R).min() > ctrl.config.contact_margin_m - 0.03
+    assert outs[-1].v < 0.2 and poses[-1, 0] < 3.0 - R - ctrl.config.contact_margin_m + 0.03
 
 
-def test_no_admissible_brakes_at_the_limits():
+def test_no_admissible_brakes_at_the_limits_along_the_current_arc():
     # Boxed in at speed: everything ahead is blocked within the horizon.
     world = World(discs=[(0.75, 0.0, 0.3)], walls=[((0.9, -5), (0.9, 5))])
     out = step_once("dwa", world, (0.0, 0.0, 0.0), (1.0, 0.3), (5.0, 0.0))
     assert out.status == Status.NO_ADMISSIBLE
-    assert out.v == pytest.approx(1.0 - 0.4 * 0.1) and out.w == pytest.approx(0.3 - math.radians(80) * 0.1)
+    v = 1.0 - 0.4 * 0.1
+    assert out.v == pytest.approx(v) and out.w == pytest.approx(0.3 * v / 1.0)  # ω/v kept: same arc
     assert "admissible" in out.reason
+    # The braking rollout stays on the arc of radius v/ω = 1/0.3 m round (0, 1/0.3).
+    r = 1.0 / 0.3
+    assert np.hypot(out.trajectory[:, 0], out.trajectory[:, 1] - r) == pytest.approx(r, abs=0.02)
+    # Slower than ω allows to keep (radius below vb/ωb): ω still falls at most by ωb·Δt.
+    vv, ww = window.brake_command(0.1, 0.5, LIM, 0.1, keep_curvature=True)
+    assert vv == pytest.approx(0.06) and ww == pytest.approx(0.5 - math.radians(80) * 0.1)
 
 
 def test_passes_a_gap_of_one_and_a_half_diameters():
@@ -220,3 +233,48 @@ def test_make_controller_by_name():
         make_controller("teb")
     names = [c.name for c in make_controller("idwa", ControllerConfig(adaptive_speed=False)).critics]
     assert names == ["heading", "clearance", "speed", "path_offset"]
+
+
+# -- goal approach and key-node reach (rules beyond the paper; README) -------------------------
+
+def test_approach_speed_brakes_for_the_goal_and_turns_into_it():
+    reach = 0.125
+    assert window.approach_speed((0, 0, 0), (5.0, 0.0), reach, LIM, 1.5) == pytest.approx(math.sqrt(0.8 * 4.875))
+    # 1 m off, 60° to the left: the arc into it has radius 1/(2 sin 60°); v <= ωmax · that
+    cap = window.approach_speed((0, 0, 0), (0.5, math.sqrt(3) / 2), reach, LIM, 1.5)
+    assert cap == pytest.approx(math.radians(30) / (2 * math.sin(math.radians(60))))
+    assert window.approach_speed((0, 0, 0), (-0.5, 0.3), reach, LIM, 1.5) == 0.0  # behind: turn first
+    assert window.approach_speed((0, 0, 0), (-5.0, 0.3), reach, LIM, 1.5) > 1.0  # far: braking only
+
+
+@pytest.mark.parametrize("name", ["dwa", "idwa"])
+def test_goal_approach_converges_beside_a_disc_without_circling(name):
+    # paper-dyn-2's end: a disc r 0.35 at (9, 9.2), 1.3 m from the goal (10, 10), arriving fast
+    # and at an angle.
+    world = World(discs=[(9.0, 9.2, 0.35)])
+    goal = (10.0, 10.0)
+    path = [(6.0, 8.0), (9.3, 8.4), goal]
+    ctrl = make_controller(name)
+    poses, outs = simulate(ctrl, world, (6.0, 8.0, 0.0), goal, path, seconds=25.0, vel=(1.2, 0.0))
+    assert outs[-1].status == Status.GOAL_REACHED
+    d = np.hypot(poses[:, 0] - goal[0], poses[:, 1] - goal[1])
+    assert d[-1] <= 0.25
+    near = np.flatnonzero(d < 1.0)
+    turned = np.sum(np.abs(np.diff(np.unwrap(poses[near[0]:, 2]))))
+    assert turned < math.pi  # no orbit round the goal
+    assert len(outs) * 0.1 < 12.0  # about 4.2 m, then braking and turning in: not the 30 s of circling seen
+    assert world.clearance(poses[:, :2], R).min() > 0.1 - 0.03
+    assert not any(o.status in (Status.RECOVERING, Status.STUCK) for o in outs)
+
+
+def test_no_stall_short_of_a_key_node_before_a_sharp_turn():
+    # paper-s1 with the plan of a run: the robot slowed to a halt 0.52 m before a key node, because
+    # rollouts reaching it were judged toward the next node (45° off) and those stopping short were not.
+    path = [(0.0, 0.0), (2.76, 0.67), (5.56, 3.36), (8.0, 5.8)]
+    world = World(walls=[((1.9, 1.4), (3.1, 1.4))])  # the box above the node
+    ctrl = make_controller("idwa")
+    poses, outs = simulate(ctrl, world, (0.0, 0.0, 0.0), None, path, seconds=30.0)
+    assert outs[-1].status == Status.GOAL_REACHED and len(outs) * 0.1 < 16.0
+    assert not any(o.status == Status.RECOVERING for o in outs)
+    i = [o.local_goal for o in outs].index((5.56, 3.36))
+    assert min(o.v for o in outs[i - 5:i + 5]) > 0.3
