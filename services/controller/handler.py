@@ -20,6 +20,14 @@ v = ω = 0 and say why in controller/status, without calling the core:
 dwa never reads `plan`. Everything else is the core's answer (ok, goal_reached with zero,
 no_admissible and stuck braking, recovering rotating). Nothing here reads a clock: the same
 message sequence gives bit-identical outputs.
+
+Lockstep (`lockstep=True`, the replan handshake): a step whose status carries replan_requested
+returns controller/status and local_plan only and holds its cmd_vel; `awaiting_replan` then holds
+the scan's stamp t. The planner answers every request with a planner/status stamped t; the held
+cmd_vel comes out of `handle` once that status is there and, when it is `ok`, a plan stamped >= t
+too (so the next scan steers by the new plan), or out of `replan_timeout()` when the node gives up
+waiting. With lockstep the handler also asks for the replan when the robot is more than `stray_m`
+off the plan (the lockstep planner does not watch that itself). Without lockstep nothing is held.
 """
 from __future__ import annotations
 
@@ -33,6 +41,7 @@ from schemas import messages as m
 from schemas.codec import msg_class
 from services.controller import density
 from services.controller.core import Controller, Input, Output, Scan, Status
+from services.planner.handler import STRAY_M, distance_to_polyline
 
 ControllerStatus = msg_class("wolfnav_msgs/msg/ControllerStatus")
 
@@ -46,8 +55,15 @@ Outgoing = list[tuple[str, Any]]
 class ControllerHandler:
     """State of one controller service; `handle(key, msg)` returns [(key, msg), ...] to publish."""
 
-    def __init__(self, controller: Controller, odom_buffer: int = ODOM_BUFFER):
+    def __init__(self, controller: Controller, odom_buffer: int = ODOM_BUFFER, lockstep: bool = False,
+                 stray_m: float = STRAY_M):
         self.controller = controller
+        self.lockstep = lockstep
+        self.stray_m = stray_m
+        self.awaiting_replan = None  # lockstep: stamp (Time) of the scan whose cmd_vel is held
+        self._held = None  # that cmd_vel
+        self._answer = None  # the planner/status answering it, once here
+        self._plan_ns = -1  # header stamp of the last plan received
         self.config = controller.config
         self.odoms: OrderedDict[int, Any] = OrderedDict()  # stamp ns -> Odometry, arrival order
         self.odom_buffer = odom_buffer
@@ -62,10 +78,12 @@ class ControllerHandler:
     def handle(self, key: str, msg) -> Outgoing:
         if key == "scan":
             return self.on_scan(msg)
+        if key == "planner/status":
+            return self.on_planner_status(msg)
         on = {"odom": self.on_odom, "plan": self.on_plan, "goal_pose": self.on_goal}.get(key)
         if on is not None:
             on(msg)
-        return []
+        return self._release_if_answered() if key == "plan" else []
 
     def on_odom(self, msg) -> None:
         ns = m.to_ns(msg.header.stamp)
@@ -78,6 +96,35 @@ class ControllerHandler:
     def on_plan(self, msg) -> None:
         xy = m.path_xy(msg)
         self.plan_xy = xy if len(xy) >= 2 else None  # a one-point path is no route
+        self._plan_ns = m.to_ns(msg.header.stamp)
+
+    def on_planner_status(self, msg) -> Outgoing:
+        """The planner's answer to a replan request: releases the held cmd_vel when it is the one."""
+        if self.awaiting_replan is not None and m.to_ns(msg.header.stamp) == m.to_ns(self.awaiting_replan):
+            self._answer = msg
+        return self._release_if_answered()
+
+    def replan_timeout(self) -> Outgoing:
+        """The node waited long enough: publish the held cmd_vel anyway, and say so on rosout."""
+        if self.awaiting_replan is None:
+            return []
+        t = m.to_sec(self.awaiting_replan)
+        got = "no planner/status" if self._answer is None else "status ok but no new plan"
+        text = f"lockstep: {got} for the replan request at t = {t:.2f} s; going on with the old plan"
+        return self._release() + [("rosout", m.log(t, "controller", text, level=30))]
+
+    def _release_if_answered(self) -> Outgoing:
+        a = self._answer
+        if self.awaiting_replan is None or a is None:
+            return []
+        if a.status == "ok" and self._plan_ns < m.to_ns(self.awaiting_replan):
+            return []  # the status overtook its plan: wait for the plan too
+        return self._release()
+
+    def _release(self) -> Outgoing:
+        held = self._held
+        self.awaiting_replan = self._held = self._answer = None
+        return [("cmd_vel", held)]
 
     def on_goal(self, msg) -> None:
         x, y, _ = m.pose_xyyaw(msg)
@@ -90,6 +137,10 @@ class ControllerHandler:
     # -- one control step -------------------------------------------------------------------
 
     def on_scan(self, msg) -> Outgoing:
+        late = self._release() if self.awaiting_replan is not None else []  # a node that did not wait
+        return late + self._step(msg)
+
+    def _step(self, msg) -> Outgoing:
         stamp = msg.header.stamp
         ns = m.to_ns(stamp)
         if self._last_scan_ns is not None and ns < self._last_scan_ns:
@@ -109,8 +160,19 @@ class ControllerHandler:
         out = self.controller.step(inp)
         self.last_output = out
         v_cmd, w_cmd = (0.0, 0.0) if out.status in (Status.STALE_INPUT, Status.NO_PLAN) else (out.v, out.w)
-        return self._publish(stamp, out.status.value, v_cmd, w_cmd, out.reason, out.trajectory, out,
-                             self._min_obs(inp.scan))
+        replan, reason = out.replan_requested, out.reason
+        if self.lockstep and path is not None and not replan:
+            off = distance_to_polyline((x, y), path)
+            if off > self.stray_m:
+                replan, reason = True, f"{reason}; {off:.2f} m off the plan (> {self.stray_m:g} m)"
+        msgs = self._publish(stamp, out.status.value, v_cmd, w_cmd, reason, out.trajectory, out,
+                             self._min_obs(inp.scan), replan)
+        if not (self.lockstep and replan):
+            return msgs
+        # the handshake: status (the request) out now, cmd_vel once the planner has answered it
+        held = dict(msgs)
+        self.awaiting_replan, self._held, self._answer = stamp, held["cmd_vel"], None
+        return [("controller/status", held["controller/status"]), ("local_plan", held["local_plan"])]
 
     def _refuse(self, scan, odom) -> tuple[str, str] | None:
         """(status, reason) when the inputs do not allow a control step, else None."""
@@ -144,7 +206,7 @@ class ControllerHandler:
     # -- messages ---------------------------------------------------------------------------
 
     def _publish(self, stamp, status: str, v: float, w: float, reason: str, trajectory: np.ndarray,
-                 out: Output | None = None, min_obs: float = NOT_COMPUTED) -> Outgoing:
+                 out: Output | None = None, min_obs: float = NOT_COMPUTED, replan: bool = False) -> Outgoing:
         cmd = m.TwistStamped(header=_header(stamp, "base_link"),
                              twist=m.Twist(linear=m.Vector3(x=float(v), y=0.0, z=0.0),
                                            angular=m.Vector3(x=0.0, y=0.0, z=float(w))))
@@ -156,7 +218,7 @@ class ControllerHandler:
         st = ControllerStatus(
             header=_header(stamp, "base_link"), controller=self.controller.name, status=status, reason=reason,
             v=float(v), w=float(w), local_goal_index=self._local_goal_index(out),
-            replan_requested=bool(out is not None and out.replan_requested),
+            replan_requested=bool(replan),
             candidates=0 if cand is None else int(cand.v.size),
             admissible=0 if cand is None else int(np.count_nonzero(cand.admissible)),
             xi=NOT_COMPUTED if out is None or out.xi is None else float(out.xi),

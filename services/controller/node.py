@@ -1,9 +1,13 @@
 """`wolfnav controller`: the local controller as a bus service (a thin node over ControllerHandler).
 
-Subscribes scan, odom, plan, goal_pose; answers every scan on cmd_vel, local_plan and
-controller/status. All logic is in services/controller/handler.py; this loop only adds the
-pairing wait: a scan whose odom (same stamp) has not arrived yet waits up to ODOM_WAIT_S of wall
-time for it, handling other events meanwhile, and then goes ahead with the latest odom.
+Subscribes scan, odom, plan, goal_pose, planner/status; answers every scan on cmd_vel, local_plan
+and controller/status. All logic is in services/controller/handler.py; this loop only adds two
+bounded waits, handling other events meanwhile (scans queue behind):
+- pairing: a scan whose odom (same stamp) has not arrived yet waits up to ODOM_WAIT_S of wall time
+  for it (LOCKSTEP_ODOM_WAIT_S with --lockstep, where it is certainly coming), then goes ahead with
+  the latest odom;
+- with --lockstep, the replan handshake: a step that asks for a replan has published its status;
+  its cmd_vel waits up to REPLAN_WAIT_S for the planner's answer (handler.awaiting_replan).
 """
 from __future__ import annotations
 
@@ -22,6 +26,10 @@ from services.errors import InputError
 
 SERVICE = "controller"
 ODOM_WAIT_S = 0.05  # wall time a scan waits for the odom of its stamp
+LOCKSTEP_ODOM_WAIT_S = 1.0  # the same in lockstep: the sim sent odom(t) before scan(t) and waits
+# Wall time a held cmd_vel waits for the planner's answer. Below the sim's lockstep timeout (2 s),
+# so that even a slow answer closes the tick it belongs to; a plan takes ~0.05-0.6 s.
+REPLAN_WAIT_S = 1.5
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
@@ -32,6 +40,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--goal-tolerance", type=float, metavar="T", help="goal tolerance in m (default 0.25)")
     p.add_argument("--no-adaptive-speed", action="store_true", help="idwa ablation: fixed speed weight, no ξ (29)")
     p.add_argument("--no-path-offset", action="store_true", help="idwa ablation: no offset term Mis (30)-(32)")
+    p.add_argument("--lockstep", action="store_true",
+                   help="lockstep runs (wolfnav run --rate 0): hold a step's cmd_vel until the planner "
+                        f"answers its replan request (at most {REPLAN_WAIT_S:g} s)")
     add_service_arguments(p)
 
 
@@ -57,39 +68,49 @@ def make_config(args: argparse.Namespace) -> ControllerConfig:
     return cfg
 
 
-def serve(node: Node, handler: ControllerHandler, odom_wait_s: float = ODOM_WAIT_S) -> int:
+def serve(node: Node, handler: ControllerHandler, odom_wait_s: float | None = None,
+          replan_wait_s: float = REPLAN_WAIT_S) -> int:
+    if odom_wait_s is None:
+        odom_wait_s = LOCKSTEP_ODOM_WAIT_S if handler.lockstep else ODOM_WAIT_S
     pubs = {key: node.publisher(key) for key in topics.publishes(SERVICE)}
     for key in topics.subscribes(SERVICE):
         node.subscribe(key)
-    later: deque[Event] = deque()  # scans that arrived while an earlier one waited for its odom
+
+    def publish(msgs) -> None:
+        for key, msg in msgs:
+            pubs[key].put(msg)
+
+    later: deque[Event] = deque()  # scans that arrived while an earlier one waited
     while not node.stop.is_set():
         event = later.popleft() if later else node.next_event(timeout_s=0.5)
         if event is None:
             continue
         if event.key == "scan":
-            _await_odom(node, handler, event, later, odom_wait_s)
-        for key, msg in handler.handle(event.key, event.msg):
-            pubs[key].put(msg)
+            _wait(node, handler, lambda: handler.has_odom_at(event.msg.header.stamp), later, odom_wait_s, publish)
+        publish(handler.handle(event.key, event.msg))
+        if handler.awaiting_replan is not None:  # lockstep: the status went out, the cmd_vel waits
+            if not _wait(node, handler, lambda: handler.awaiting_replan is None, later, replan_wait_s, publish):
+                publish(handler.replan_timeout())
     return 0
 
 
-def _await_odom(node: Node, handler: ControllerHandler, scan: Event, later: deque, wait_s: float) -> None:
-    """Handle events until the scan's own odom is buffered or wait_s has passed."""
-    stamp = scan.msg.header.stamp
+def _wait(node: Node, handler: ControllerHandler, done, later: deque, wait_s: float, publish) -> bool:
+    """Handle events (scans queue in `later`) until done() or wait_s has passed; done() at the end."""
     deadline = time.monotonic() + wait_s
-    while not handler.has_odom_at(stamp):
+    while not done():
         left = deadline - time.monotonic()
-        if left <= 0:
-            return
+        if left <= 0 or node.stop.is_set():
+            return False
         event = node.next_event(timeout_s=left)
         if event is None:
-            return
+            return done()
         if event.key == "scan":
             later.append(event)
         else:
-            handler.handle(event.key, event.msg)
+            publish(handler.handle(event.key, event.msg))
+    return True
 
 
 def main(args: argparse.Namespace) -> int:
-    handler = ControllerHandler(make_controller(args.controller, make_config(args)))
+    handler = ControllerHandler(make_controller(args.controller, make_config(args)), lockstep=args.lockstep)
     return run_service(SERVICE, args, lambda node: serve(node, handler))

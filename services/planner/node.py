@@ -1,7 +1,8 @@
 """`wolfnav planner`: the global planner as a bus service (a thin node over PlannerHandler).
 
 Subscribes map, odom, goal_pose, controller/status; publishes plan and planner/status (both
-latched) and rosout. All logic is in services/planner/handler.py.
+latched) and rosout. All logic is in services/planner/handler.py; `--lockstep` turns off the
+replans it would start itself (the lockstep controller asks for them instead, see the README).
 """
 from __future__ import annotations
 
@@ -23,6 +24,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--waypoints", type=int, default=5, metavar="W", help="intermediate path nodes (default 5)")
     p.add_argument("--population", type=int, default=20, metavar="N", help="pack size (default 20)")
     p.add_argument("--iterations", type=int, default=100, metavar="K", help="iterations (default 100)")
+    p.add_argument("--lockstep", action="store_true",
+                   help="lockstep runs (wolfnav run --rate 0): no replans of its own when the robot strays; "
+                        "the controller asks and waits for the answer")
     robot = p.add_mutually_exclusive_group()
     robot.add_argument("--robot-radius", type=float, metavar="R", help="robot radius in m (default 0.2)")
     robot.add_argument("--scenario", metavar="SCENARIO", help="take the robot radius from this scenario")
@@ -44,7 +48,7 @@ def make_handler(args: argparse.Namespace) -> PlannerHandler:
         radius = args.robot_radius
     planner = get_planner(args.planner, waypoints=args.waypoints, population=args.population,
                           iterations=args.iterations, robot_radius_m=radius)
-    return PlannerHandler(planner, seed=args.seed, name=SERVICE)
+    return PlannerHandler(planner, seed=args.seed, name=SERVICE, lockstep=args.lockstep)
 
 
 def serve(node: Node, handler: PlannerHandler) -> int:

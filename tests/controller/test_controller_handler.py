@@ -208,3 +208,85 @@ def test_replay_gives_bit_identical_commands_and_progress(plan_xy):
     assert not sim.collisions
     speeds = [codec.decode("geometry_msgs/msg/TwistStamped", b).twist.linear.x for b in live]
     assert max(speeds) > 1.0
+
+
+# -- lockstep: the replan handshake -------------------------------------------------------------
+
+PlannerStatus = m.msg_class("wolfnav_msgs/msg/PlannerStatus")
+FAR_PLAN = np.array([(6.0, 0.0), (10.0, 4.0), GOAL])  # ends at the goal, 6 m from the start: off the plan
+
+
+def planner_status(t, status="declined"):
+    return PlannerStatus(header=m.header(t, "odom"), planner="gsgwo", status=status, reason="test",
+                         feasible=status == "ok", plan_id=2, length_m=0.0, fitness=0.0, time_ms=0.0)
+
+
+def lockstep_handler(plan=FAR_PLAN, lockstep=True) -> ControllerHandler:
+    h = ControllerHandler(make_controller("idwa", ControllerConfig()), lockstep=lockstep)
+    h.handle("plan", m.path(0.0, plan))
+    h.handle("goal_pose", m.pose_stamped(0.0, *GOAL))
+    return h
+
+
+def ask(h, t=1.0):
+    """odom(t) and scan(t) from the start pose; the handler's answer to the scan."""
+    h.handle("odom", odom_msg(t, start_pose()))
+    return h.handle("scan", scan_msg(Sim(SCENARIO), t))
+
+
+def stamp(msg):
+    return msg.header.stamp.sec, msg.header.stamp.nanosec
+
+
+def test_lockstep_request_goes_out_first_and_cmd_vel_waits_for_the_answer_with_its_stamp():
+    h = lockstep_handler()
+    out = ask(h)
+    assert [k for k, _ in out] == ["controller/status", "local_plan"]  # status first, no cmd_vel yet
+    st = out[0][1]
+    assert st.replan_requested and "off the plan" in st.reason and st.status == "ok"
+    assert (h.awaiting_replan.sec, h.awaiting_replan.nanosec) == stamp(st) == (1, 0)
+    assert h.handle("odom", odom_msg(1.02, start_pose())) == []
+    assert h.handle("planner/status", planner_status(0.9)) == []  # answers another request
+    released = h.handle("planner/status", planner_status(1.0, "declined"))
+    assert [k for k, _ in released] == ["cmd_vel"] and h.awaiting_replan is None
+    cmd = released[0][1]
+    assert stamp(cmd) == (1, 0) and (cmd.twist.linear.x, cmd.twist.angular.z) == (st.v, st.w)
+
+
+def test_lockstep_ok_answer_also_waits_for_the_new_plan_and_the_next_scan_follows_it(plan_xy):
+    h = lockstep_handler()
+    ask(h)
+    assert h.handle("planner/status", planner_status(1.0, "ok")) == []  # the plan is not here yet
+    new_plan = m.path(1.0, plan_xy)  # stamped with the odom it was planned from: the request's
+    released = h.handle("plan", new_plan)
+    assert [k for k, _ in released] == ["cmd_vel"] and stamp(released[0][1]) == (1, 0)
+    assert np.array_equal(h.plan_xy, plan_xy)
+    nxt = outputs(ask(h, 1.1))  # on the new plan: no request, the usual three answers
+    assert not nxt["controller/status"].replan_requested and h.awaiting_replan is None
+
+
+def test_lockstep_plan_before_its_status_releases_on_the_status(plan_xy):
+    h = lockstep_handler()
+    ask(h)
+    assert h.handle("plan", m.path(1.0, plan_xy)) == []  # no answer yet
+    assert [k for k, _ in h.handle("planner/status", planner_status(1.0, "ok"))] == ["cmd_vel"]
+
+
+def test_lockstep_without_an_answer_the_timeout_releases_the_cmd_vel_and_says_so():
+    h = lockstep_handler()
+    st = dict(ask(h))["controller/status"]
+    out = dict(h.replan_timeout())
+    assert list(out) == ["cmd_vel", "rosout"]
+    assert stamp(out["cmd_vel"]) == (1, 0) and out["cmd_vel"].twist.linear.x == st.v
+    assert out["rosout"].level == 30 and "no planner/status" in out["rosout"].msg
+    assert h.replan_timeout() == [] and h.awaiting_replan is None
+    # a node that did not wait at all: the next scan first lets the held command out
+    ask(h, 1.1)
+    out = h.handle("scan", scan_msg(Sim(SCENARIO), 1.2))
+    assert [k for k, _ in out][:1] == ["cmd_vel"] and stamp(out[0][1]) == (1, 100_000_000)
+
+
+def test_without_lockstep_nothing_is_held_and_straying_is_the_planners_business():
+    h = lockstep_handler(lockstep=False)
+    out = outputs(ask(h))
+    assert not out["controller/status"].replan_requested and h.awaiting_replan is None

@@ -91,3 +91,57 @@ def test_controller_bad_input_is_exit_2_with_one_line(argv, word):
     _, err = proc.communicate(timeout=30)
     lines = err.decode().strip().splitlines()
     assert proc.returncode == 2 and len(lines) == 1 and word in lines[0], lines
+
+
+
+def next_on(node, key, want, timeout_s):
+    """The next message on `key` stamped `want` (sec, nanosec) within timeout_s, else None."""
+    deadline = time.monotonic() + timeout_s
+    while (left := deadline - time.monotonic()) > 0:
+        ev = node.next_event(timeout_s=left)
+        if ev is not None and ev.key == key and (ev.msg.header.stamp.sec, ev.msg.header.stamp.nanosec) == want:
+            return ev.msg
+    return None
+
+
+def test_lockstep_controller_holds_cmd_vel_until_the_planner_answers_or_the_wait_ends(router, bus):
+    from services.controller.node import REPLAN_WAIT_S
+    from test_controller_handler import FAR_PLAN, planner_status, start_pose
+    proc = spawn(["controller", "--scenario", "paper-s1", "--lockstep"], router)
+    try:
+        test = bus("test", strict=False)
+        test.subscribe("cmd_vel")
+        test.subscribe("controller/status")
+        assert not test.wait_for(["controller"], timeout_s=15), "controller did not come up"
+        odom, scan, planner = test.publisher("odom"), test.publisher("scan"), test.publisher("planner/status")
+        assert odom.wait_matched(10) and scan.wait_matched(10) and planner.wait_matched(10)
+        test.publisher("plan").put(m.path(0.0, FAR_PLAN))  # 6 m off the robot: each step asks for a replan
+        test.publisher("goal_pose").put(m.pose_stamped(0.0, *GOAL))
+        sim = Sim(SCENARIO)
+
+        def tick(t):
+            odom.put(odom_msg(t, start_pose()))
+            msg = scan_msg(sim, t)
+            scan.put(msg)
+            return msg.header.stamp.sec, msg.header.stamp.nanosec
+
+        for k in range(50):  # until plan and goal are in and a step asks (before: no_plan, cmd_vel at once)
+            want = tick(0.1 * k)
+            st = next_on(test, "controller/status", want, 5.0)
+            assert st is not None, f"no status for the scan at {want}"
+            if st.replan_requested:
+                break
+            assert next_on(test, "cmd_vel", want, 5.0) is not None
+        assert st.replan_requested, "the controller never asked for a replan"
+        assert next_on(test, "cmd_vel", want, 0.3) is None  # held: the planner has not answered
+        planner.put(planner_status(m.to_sec(m.Time(sec=want[0], nanosec=want[1])), "declined"))
+        assert next_on(test, "cmd_vel", want, 2.0) is not None  # the answer releases it
+
+        want = tick(20.0)  # no answer at all: cmd_vel still comes, after the bounded wait
+        assert next_on(test, "controller/status", want, 5.0).replan_requested
+        t0 = time.monotonic()
+        assert next_on(test, "cmd_vel", want, REPLAN_WAIT_S + 3.0) is not None
+        assert time.monotonic() - t0 >= REPLAN_WAIT_S - 0.3
+    finally:
+        rc = stop(proc)
+    assert rc == 0, proc.stderr.read().decode()

@@ -12,7 +12,8 @@ import pytest
 from schemas import messages as m
 from services.mapserver.raster import rasterize
 from services.planner.core import get_planner
-from services.planner.handler import STRAY_M, PlannerHandler, distance_to_polyline, plan_seed
+from services.planner.core import check_endpoints
+from services.planner.handler import NUDGE_M, STRAY_M, PlannerHandler, distance_to_polyline, nudge_start, plan_seed
 from sim2d.scenario import load_scenario
 from tests.procs import spawn, stop
 
@@ -34,8 +35,8 @@ def odom_msg(t, xy, yaw=0.0):
     return m.odometry(t, xy[0], xy[1], yaw, 0.0, 0.0)
 
 
-def handler(seed=0) -> PlannerHandler:
-    return PlannerHandler(get_planner("gsgwo", robot_radius_m=SCENARIO.robot.radius_m), seed=seed)
+def handler(seed=0, **kw) -> PlannerHandler:
+    return PlannerHandler(get_planner("gsgwo", robot_radius_m=SCENARIO.robot.radius_m), seed=seed, **kw)
 
 
 def by_key(out) -> dict:
@@ -117,8 +118,8 @@ def status_msg(t, replan=True):
               critic_names=[], critic_scores=np.zeros(0))
 
 
-def planned(seed=0) -> PlannerHandler:
-    h = handler(seed)
+def planned(seed=0, **kw) -> PlannerHandler:
+    h = handler(seed, **kw)
     h.handle("map", map_msg())
     h.handle("odom", odom_msg(0.0, START))
     h.handle("goal_pose", goal_msg())
@@ -134,7 +135,9 @@ def test_replan_request_plans_from_the_new_pose_at_most_once_per_two_seconds():
     assert np.allclose(xy[0], moved) and np.allclose(xy[-1], GOAL)
     assert m.to_sec(out["plan"].header.stamp) == pytest.approx(2.5) and out["planner/status"].plan_id == 2
     h.handle("odom", odom_msg(4.0, moved))
-    assert h.handle("controller/status", status_msg(4.0)) == []  # 1.5 s after the last: too soon
+    declined = h.handle("controller/status", status_msg(4.0))  # 1.5 s after the last: too soon
+    assert [k for k, _ in declined] == ["planner/status"] and declined[0][1].status == "declined"
+    assert "rate limited" in declined[0][1].reason and m.to_sec(declined[0][1].header.stamp) == pytest.approx(4.0)
     assert h.handle("controller/status", status_msg(4.0, replan=False)) == []
     h.handle("odom", odom_msg(4.6, moved))
     assert "plan" in by_key(h.handle("controller/status", status_msg(4.6)))
@@ -151,6 +154,95 @@ def test_straying_from_the_plan_replans_from_where_the_robot_is():
     out = by_key(h.handle("odom", odom_msg(3.02, away)))
     assert np.allclose(m.path_xy(out["plan"])[0], away) and "off the plan" in out["rosout"].msg
     assert distance_to_polyline(away, h.plan_xy) == pytest.approx(0.0)
+
+
+def stamp_of(msg) -> tuple[int, int]:
+    return msg.header.stamp.sec, msg.header.stamp.nanosec
+
+
+def test_every_replan_request_is_answered_with_its_own_stamp():
+    h = handler()
+    early = h.handle("controller/status", status_msg(0.3))  # nothing to plan with yet
+    assert [k for k, _ in early] == ["planner/status"] and early[0][1].status == "declined"
+    assert "no goal" in early[0][1].reason and stamp_of(early[0][1]) == (0, 300_000_000)
+    h.handle("map", map_msg())
+    h.handle("odom", odom_msg(0.0, START))
+    h.handle("goal_pose", goal_msg())
+    answers = []
+    for t in (0.5, 1.0, 2.1, 2.2, 4.2):
+        h.handle("odom", odom_msg(t, (1.0, 0.2)))
+        out = h.handle("controller/status", status_msg(t))
+        st = by_key(out)["planner/status"]
+        assert stamp_of(st) == stamp_of(m.odometry(t, 0, 0, 0, 0, 0))
+        answers.append(st.status)
+        if "plan" in by_key(out):
+            assert stamp_of(by_key(out)["plan"]) == stamp_of(st)
+    # 0.5 and 1.0: < 2 s after the first plan (t = 0); 2.1 plans; 2.2 too soon; 4.2 plans again
+    assert answers == ["declined", "declined", "ok", "declined", "ok"]
+    assert h.handle("controller/status", status_msg(4.3, replan=False)) == []  # no request, no answer
+
+
+def test_a_request_plans_from_the_odom_of_its_stamp_not_a_later_one():
+    h = planned()
+    at_request, later = (1.0, 0.2), (1.3, 0.5)
+    h.handle("odom", odom_msg(2.5, at_request))
+    h.handle("odom", odom_msg(2.52, later))  # arrived before the request was handled
+    out = by_key(h.handle("controller/status", status_msg(2.5)))
+    assert np.allclose(m.path_xy(out["plan"])[0], at_request)
+    assert stamp_of(out["plan"]) == stamp_of(out["planner/status"]) == (2, 500_000_000)
+
+
+def test_a_request_that_overtakes_its_odom_waits_for_it():
+    h = planned()
+    h.handle("odom", odom_msg(2.48, (0.9, 0.2)))
+    assert h.handle("controller/status", status_msg(2.5)) == []  # odom(2.5) is still on the way
+    out = by_key(h.handle("odom", odom_msg(2.5, (1.0, 0.2))))
+    assert np.allclose(m.path_xy(out["plan"])[0], (1.0, 0.2))
+    assert stamp_of(out["planner/status"]) == (2, 500_000_000) and h.requests == []
+
+
+def test_lockstep_planner_does_not_replan_by_itself_when_the_robot_strays():
+    h = planned(lockstep=True)
+    away = (9.0, 1.0)
+    assert distance_to_polyline(away, h.plan_xy) > STRAY_M
+    assert h.handle("odom", odom_msg(3.0, away)) == []  # the lockstep controller asks instead
+    out = by_key(h.handle("controller/status", status_msg(3.0)))
+    assert np.allclose(m.path_xy(out["plan"])[0], away)
+
+
+HUGGING = (1.65, 2.0)  # 0.25 m left of paper-s1's first box: outside the robot (0.2), inside r_infl (0.3)
+
+
+def test_a_start_inside_the_inflation_is_nudged_free_and_the_path_begins_at_the_pose():
+    h = planned()
+    infl = h.planner.config.inflation_m
+    assert check_endpoints(GRID, HUGGING, GOAL, infl) == "start_occupied"  # what the core says alone
+    h.handle("odom", odom_msg(2.5, HUGGING))
+    out = by_key(h.handle("controller/status", status_msg(2.5)))
+    st, xy = out["planner/status"], m.path_xy(out["plan"])
+    assert st.status == "ok" and st.feasible and "start moved" in st.reason
+    assert np.allclose(xy[0], HUGGING) and np.allclose(xy[-1], GOAL)
+    free = xy[1]
+    assert 0.0 < np.hypot(*(free - HUGGING)) <= NUDGE_M
+    assert check_endpoints(GRID, free, GOAL, infl) == ""  # the plan proper starts outside the inflation
+    assert free[0] < HUGGING[0] + 1e-9  # away from the box, not past it
+    assert_clear(xy[1:], infl - 0.5 * GRID.resolution_m)  # the optimizer's path: clear by r_infl (grid error)
+    assert_clear(xy[:2], SCENARIO.robot.radius_m)  # the way out never touches the box
+    assert st.length_m == pytest.approx(np.sum(np.hypot(*np.diff(xy, axis=0).T)))
+    assert distance_to_polyline(HUGGING, h.plan_xy) == pytest.approx(0.0)
+
+
+def test_nudge_start_values():
+    infl = 0.3
+    assert nudge_start(GRID, INSIDE_BOX, GOAL, infl) is None  # 0.6 m deep in the box: nothing within 0.5 m
+    a = nudge_start(GRID, HUGGING, GOAL, infl)
+    assert a == nudge_start(GRID, HUGGING, GOAL, infl)  # deterministic
+    # clearance 0.25 m -> at least r_infl + half a cell = 0.325 m: ~0.08 m out, to the nearest cell center
+    assert 0.07 <= np.hypot(*np.subtract(a, HUGGING)) <= 0.08 + GRID.resolution_m
+    h = planned()
+    h.handle("odom", odom_msg(2.5, INSIDE_BOX))
+    st = by_key(h.handle("controller/status", status_msg(2.5)))["planner/status"]
+    assert st.status == "start_occupied" and "no free start within" in st.reason
 
 
 def test_plans_are_deterministic_and_seeded_per_attempt():
