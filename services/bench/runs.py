@@ -5,10 +5,12 @@
     summaries = run_many(specs, jobs=2, on_done=lambda spec, summary: ...)
 
 Each run is its own launcher with its own router on a free port, so runs do not share a bus and
-may overlap. Lockstep runs (`rate=0`) are deterministic whatever the machine's load, so `jobs`
-changes the wall time only. On the 2-core dev machine two lockstep runs at once finish the batch
-about 1.5x sooner than one at a time; more than two only queue behind each other. A run at real
-time (`rate=1`) should run alone: a loaded machine adds to its latencies.
+may overlap. Lockstep runs (`rate=0`) wait for every service at every tick, so `jobs` should change
+the wall time only; measured on the 2-core dev machine (busy with other work), four lockstep runs
+took 30.0 s one at a time and 17.1 s two at a time, with the same outcome, reason and time_s in
+each (path_length_m, summed by the launcher's live monitor, differed by up to 0.2 m). More than
+two at once only queue behind each other. A run at real time (`rate=1`) should run alone: a loaded
+machine adds to its latencies.
 """
 from __future__ import annotations
 
