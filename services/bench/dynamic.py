@@ -137,22 +137,22 @@ def plot_lengths(path: Path, rows: list[dict], methods: list[str]) -> None:
     """Fig. 10: mean path length (successful runs, ± std) against the number of moving obstacles."""
     plt = _pyplot()
     fig, ax = plt.subplots(figsize=(7, 4.5))
-    for method in methods:
-        mine = [r for r in rows if r["method"] == method and r["path_m"] is not None]
-        if not mine:
-            continue
-        x = np.array([r["count"] for r in mine])
-        y = np.array([r["path_m"] for r in mine])
-        e = np.array([r["path_std_m"] for r in mine])
-        style = "--" if method == "dwa" else "-"
-        ax.errorbar(x, y, yerr=e, fmt=style + "o", color=COLORS.get(method), capsize=3, ms=4, label=method)
-        for r in mine:
+    for k, method in enumerate(methods):
+        mine = [r for r in rows if r["method"] == method]
+        x = np.array([r["count"] for r in mine], float)
+        y = np.array([np.nan if r["path_m"] is None else r["path_m"] for r in mine])
+        e = np.array([np.nan if r["path_std_m"] is None else r["path_std_m"] for r in mine])
+        color = COLORS.get(method)
+        ax.errorbar(x, y, yerr=e, fmt=("--" if method == "dwa" else "-") + "o", color=color, capsize=3, ms=4,
+                    label=method)  # a count without a success is a gap in the line
+        for r, yi in zip(mine, y):
             if r["success"] < 1.0:
-                ax.annotate(f"{r['success']:.0%}", (r["count"], r["path_m"]), fontsize=7,
-                            textcoords="offset points", xytext=(4, 4), color=COLORS.get(method))
+                at = (r["count"], yi) if np.isfinite(yi) else (r["count"], 0.0)
+                ax.annotate(f"{r['success']:.0%}", at, fontsize=7, color=color, textcoords="offset points",
+                            xytext=(4, 4 + 9 * k), xycoords=("data", "data" if np.isfinite(yi) else "axes fraction"))
     ax.set(xlabel="number of moving obstacles (0: paper-s2 static discs, 1: paper-s2)",
            ylabel="mean path length to goal [m]", title="Fig. 10 reproduced: path length over successful runs "
-           "(labels: success rate when < 100%)")
+           "(labels: success rate when < 100%; 0% at the bottom)")
     ax.title.set_fontsize(9)
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
