@@ -13,7 +13,7 @@ import numpy as np
 
 from services.bench.report import Progress, print_table, write_json
 
-ALGORITHMS = ("gwo", "gwo1", "gwo2", "gsgwo", "pso")
+ALGORITHMS = ("gwo", "gwo1", "gwo2", "gsgwo-paper", "gsgwo", "pso")  # gsgwo-paper: Smax 20; gsgwo: Smax 10
 
 # The paper's Table 3 (mean, std) read from the extracted text: every mantissa has the form d.dd,
 # so "1.46 x 10-302.68" splits as 1.46e-30 | 2.68..., and each row must give six columns
@@ -128,14 +128,15 @@ def main(args: argparse.Namespace) -> int:
     for key in keys:
         for alg, v in table[key].items():
             c = np.array(v["costs"])
-            paper = PAPER_TABLE3[key].get(alg)
+            paper = PAPER_TABLE3[key].get("gsgwo" if alg == "gsgwo-paper" else alg)
             rows.append({"function": key, "algorithm": alg, "mean": float(c.mean()), "std": float(c.std(ddof=1)) if len(c) > 1 else 0.0,
                          "median": float(np.median(c)), "best": float(c.min()), "worst": float(c.max()),
                          "evals": v["evals"], "costs": [float(x) for x in c],
                          "paper_mean": paper[0] if paper else "n/a", "paper_std": paper[1] if paper else "n/a"})
     print_table(rows, COLUMNS, title=(
         f"Table 3: {args.runs} runs, N={args.population}, t_max={args.iterations}, dim 30 (f7: 2); "
-        "f6 on [-32, 32]. Paper columns from its Table 3 (no PSO there)."))
+        "f6 on [-32, 32]. gsgwo-paper: Table 2 (Smax 20); gsgwo: Smax 10. "
+        "Paper columns from its Table 3 (no PSO there; its GSGWO beside both of ours)."))
     out = Path(args.out)
     payload = {"runs": args.runs, "iterations": args.iterations, "population": args.population, "rows": rows,
                "curves": {k: {a: v["curve"].tolist() for a, v in t.items()} for k, t in table.items()}}

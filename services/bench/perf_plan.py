@@ -27,7 +27,7 @@ def measure(quick: bool) -> list[dict]:
              "value": round(prepare_ms, 2), "unit": "ms", "target": "", "note": "cached by map content"}]
     samples = 5 if quick else 40
     start, goal = scenario.robot.start, scenario.robot.goal
-    for planner in ("gsgwo", "gwo", "pso"):
+    for planner in ("gsgwo", "gsgwo-paper", "gwo", "pso"):
         times = []
         for seed in range(samples):
             t = time.perf_counter()
@@ -35,6 +35,6 @@ def measure(quick: bool) -> list[dict]:
             times.append(time.perf_counter() - t)
         p = percentiles(times, scale=1e3)
         rows.append({"metric": f"plan {planner} W5 N20 K100", "median": round(p["median"], 2),
-                     "p99": round(p["p99"], 2), "unit": "ms", "target": "< 100 ms" if planner == "gsgwo" else "",
+                     "p99": round(p["p99"], 2), "unit": "ms", "target": "< 100 ms" if planner.startswith("gsgwo") else "",
                      "note": f"{samples} seeds; p99 includes restarts when the first run ends infeasible"})
     return rows

@@ -1,6 +1,6 @@
 """`wolfnav bench planning`: the paper's Table 5 on paper-s1, against the exact shortest path.
 
-Each planner (gsgwo, gwo, pso) plans once per seed 0 .. runs-1 with the paper's settings (W = 5,
+Each planner (gsgwo = our reading, gsgwo-paper = the strict one, gwo, pso) plans once per seed 0 .. runs-1 with the paper's settings (W = 5,
 N = 20, K = 100, Sec. 7.1). Lengths are summarised over the feasible plans, for the optimizer's own
 path (raw) and after shortcutting (post), each as a ratio to the visibility-graph shortest path
 with the same inflation. The paper's Table 5 (MATLAB, its own map) is printed beside.
@@ -17,10 +17,11 @@ from services.bench.report import Progress, print_table, write_json
 
 PAPER_TABLE5 = {  # mean, best, worst, std of the path length [m]
     "gsgwo": (14.95, 14.50, 15.51, 0.62),
+    "gsgwo-paper": (14.95, 14.50, 15.51, 0.62),
     "gwo": (17.32, 14.91, 19.20, 2.35),
     "pso": (16.87, 15.53, 20.01, 1.52),
 }
-PLANNER_ORDER = ("gsgwo", "gwo", "pso")
+PLANNER_ORDER = ("gsgwo", "gsgwo-paper", "gwo", "pso")  # gsgwo: our reading (Smax 10); -paper: strict
 COLUMNS = ["planner", "path", "feasible", "mean_m", "best_m", "worst_m", "std_m", "mean_ratio", "best_ratio",
            "mean_ms", "paper_mean", "paper_best", "paper_worst", "paper_std"]
 
@@ -29,7 +30,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--runs", type=int, default=50, help="seeds per planner (default 50)")
     p.add_argument("--scenario", default="paper-s1", help="scenario name or file (default paper-s1)")
     p.add_argument("--resolution", type=float, default=0.05, help="grid cell [m] (default 0.05)")
-    p.add_argument("--planners", default=",".join(PLANNER_ORDER), help="comma-separated (default gsgwo,gwo,pso)")
+    p.add_argument("--planners", default=",".join(PLANNER_ORDER), help="comma-separated (default gsgwo,gsgwo-paper,gwo,pso)")
     p.add_argument("--out", default="logs/bench", help="folder for JSON and PNG (default logs/bench)")
     p.add_argument("--no-plot", action="store_true", help="skip the PNG")
 
@@ -68,7 +69,7 @@ def plot_paths(path: Path, scenario, grid, results: dict[str, list], shortest) -
               grid.origin[1], grid.origin[1] + grid.height * grid.resolution_m)
     ax.imshow(grid.occupied(), origin="lower", extent=extent, cmap="Greys", alpha=0.8)
     ax.plot(*shortest.points.T, "k--", lw=1.2, label=f"shortest {shortest.length_m:.3f} m")
-    colors = {"gsgwo": "tab:red", "gwo": "tab:blue", "pso": "tab:green"}
+    colors = {"gsgwo": "tab:red", "gsgwo-paper": "tab:orange", "gwo": "tab:blue", "pso": "tab:green"}
     for name, rs in results.items():
         ok = sorted((r for r in rs if r.feasible), key=lambda r: r.length_m)
         if not ok:

@@ -44,6 +44,9 @@ class PlannerConfig:
     jitter_frac: float = 0.05  # ... plus per-waypoint jitter up to this x |goal - start|
     postprocess: bool = True  # shortcut the raw path into post_waypoints
     relative: bool = True  # decision vector = waypoint offsets from the straight line (see create_plan)
+    frame: str = "xy"  # axes of those offsets: "line" (along, normal to start -> goal) or "xy" (the map's)
+    restart_iterations: float = 1.0  # a restart runs this fraction of K (at least 1 iteration)
+    lookup: str = "cell"  # path cost clearance: "cell" (nearest cell) or "table" (bilinear, half-cell table)
 
     @property
     def inflation_m(self) -> float:
@@ -106,6 +109,33 @@ def _search_box(grid: Grid, waypoints: int) -> tuple[np.ndarray, np.ndarray]:
     return np.tile(lo, waypoints), np.tile(hi, waypoints)
 
 
+def line_frame(start, goal) -> np.ndarray:
+    """(2, 2) rows: the unit vector along start -> goal and its left normal."""
+    d = np.asarray(goal, float) - np.asarray(start, float)
+    t = d / max(float(np.hypot(*d)), 1e-12)
+    return np.array([t, [-t[1], t[0]]])
+
+
+def _line_box(grid: Grid, start, goal, waypoints: int, base: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Bounds of the (along, normal) offsets: along within +-half the spacing D/(W+1) of the
+    reference points (the waypoints keep their order along the line), normal as far as the
+    reference point can go across the line and stay in the map box of `_search_box`."""
+    lo_xy, hi_xy = (b[:2] for b in _search_box(grid, 1))
+    R = line_frame(start, goal)
+    h = float(np.hypot(*(np.asarray(goal, float) - np.asarray(start, float)))) / (waypoints + 1)
+    lower, upper = [], []
+    for p in base.reshape(-1, 2):
+        v_lo, v_hi = -np.inf, np.inf
+        for ax in (0, 1):
+            nx = R[1, ax]
+            if abs(nx) > 1e-12:
+                a, b = sorted(((lo_xy[ax] - p[ax]) / nx, (hi_xy[ax] - p[ax]) / nx))
+                v_lo, v_hi = max(v_lo, a), min(v_hi, b)
+        lower += [-0.5 * h, min(v_lo, 0.0)]
+        upper += [0.5 * h, max(v_hi, 0.0)]
+    return np.array(lower), np.array(upper)
+
+
 def _fail(planner: str, seed: int, reason: str, t0: float, P=None, fitness=math.nan,
           evaluations: int = 0, runs: int = 0, curve=None) -> PlanResult:
     P = np.empty((0, 2)) if P is None else P
@@ -141,16 +171,25 @@ def create_plan(grid: Grid | None, start, goal, planner: str = "gsgwo", seed: in
     if reason:
         return _fail(planner, seed, reason, t0)
     rng = np.random.default_rng(seed)
-    lower, upper = _search_box(grid, config.waypoints)
+    lower_xy, upper_xy = _search_box(grid, config.waypoints)
     base = reference_points(start, goal, config.waypoints) if config.relative else np.zeros(2 * config.waypoints)
-    cost = PathCost(clearance_field(grid), start, goal, config.inflation_m, offset=base)
+    if config.frame == "line":
+        frame = line_frame(start, goal)
+        lower, upper = _line_box(grid, start, goal, config.waypoints, base)
+    elif config.frame == "xy":
+        frame, lower, upper = None, lower_xy - base, upper_xy - base
+    else:
+        raise ValueError(f"unknown frame {config.frame!r}; choose line or xy")
+    cost = PathCost(clearance_field(grid), start, goal, config.inflation_m, offset=base, frame=frame,
+                    lookup=config.lookup)
     best = None
     evaluations = runs = 0
-    for _ in range(1 + max(config.restarts, 0)):
-        init = initial_pack(start, goal, config.population, config.waypoints, lower, upper, rng,
-                            config.bow_frac, config.jitter_frac) - base
-        res = optimizers.optimize(PLANNERS[planner], cost, lower - base, upper - base, config.population,
-                                  config.iterations, rng, init)
+    for attempt in range(1 + max(config.restarts, 0)):
+        init = initial_pack(start, goal, config.population, config.waypoints, lower_xy, upper_xy, rng,
+                            config.bow_frac, config.jitter_frac)
+        init = np.clip(cost.to_decision(init.reshape(config.population, -1, 2)), lower, upper)
+        iterations = config.iterations if attempt == 0 else max(1, round(config.restart_iterations * config.iterations))
+        res = optimizers.optimize(PLANNERS[planner], cost, lower, upper, config.population, iterations, rng, init)
         evaluations += res.evaluations
         runs += 1
         if best is None or res.cost < best.cost:
@@ -168,7 +207,8 @@ def create_plan(grid: Grid | None, start, goal, planner: str = "gsgwo", seed: in
 
 
 # planner name -> optimizer name in services.planner.optimizers
-PLANNERS = {"gsgwo": "gsgwo", "gwo": "gwo", "pso": "pso"}
+# "gsgwo" = our default reading (Smax = 10), "gsgwo-paper" = the strict readings (Table 2's Smax = 20)
+PLANNERS = {"gsgwo": "gsgwo", "gsgwo-paper": "gsgwo-paper", "gwo": "gwo", "pso": "pso"}
 
 
 @dataclass(frozen=True)

@@ -43,14 +43,26 @@ class GSGWOConfig:
     pm1: float = 0.5  # mutation probability, upper bound
     pm2: float = 0.05  # mutation probability, lower bound
     cooling: float = 0.85  # lambda of (18)
+    # Readings where the paper is not clear (FORMULAS.md); the defaults are the strict ones.
+    t0: str = "alpha"  # (17) T0 = |f_alpha| / ln 5 ("alpha"), or the pack's spread (mean - alpha) / ln 5
+    mutation: str = "uniform"  # (14) y_n uniform in the bounds, or "local": uniform in x_n +- (a/a2) half-width
+    offspring: str = "moved"  # cross/mutate the moved pack ("moved", one more cost call per iteration), or
+    #                           the pack before the move ("before": moved pack + offspring in one call)
 
 
-# The paper's Table 3 columns: GWO1 = crossover/mutation + annealing, GWO2 = convergence factor only.
+# The paper's Table 3 columns: GWO1 = crossover/mutation + annealing, GWO2 = convergence factor only,
+# all with the strict readings (GSGWOConfig() defaults, Table 2). "gsgwo-paper" is the paper's GSGWO
+# as written; "gsgwo" is our default, the same algorithm with one reading changed: Smax = 10 in (8)
+# instead of Table 2's 20, so a(k) falls over ~K/3 instead of ~K/5 and the pack does not freeze from
+# k = 0.6 K on (a(0.6 K) = 0.24 instead of 0.036; a(K) = 9e-5). Measured: README.md.
+PAPER_GSGWO = GSGWOConfig()
+IMPROVED_GSGWO = GSGWOConfig(s_max=10.0)
 VARIANTS: dict[str, GSGWOConfig] = {
     "gwo": GSGWOConfig(sigmoid_factor=False, crossover_mutation=False, annealing=False),
     "gwo1": GSGWOConfig(sigmoid_factor=False),
     "gwo2": GSGWOConfig(crossover_mutation=False, annealing=False),
-    "gsgwo": GSGWOConfig(),
+    "gsgwo-paper": PAPER_GSGWO,
+    "gsgwo": IMPROVED_GSGWO,
 }
 
 
@@ -105,13 +117,16 @@ def adaptive_probability(goodness: np.ndarray, g_avg: float, g_max: float, p_hi:
 
 
 def crossover_mutation(X: np.ndarray, costs: np.ndarray, lower: np.ndarray, upper: np.ndarray,
-                       rng: np.random.Generator, cfg: GSGWOConfig) -> np.ndarray:
+                       rng: np.random.Generator, cfg: GSGWOConfig, scale: float = 1.0) -> np.ndarray:
     """Formulas (9)-(14): the offspring X' of one generation (only the wolves that changed).
 
     Crossover: the pack is paired at random; a pair (X1, X2) crosses with probability Pc of the
     better parent's goodness (FORMULAS.md) by exchanging the one component at a random position n,
     as (12)/(13) print it. Mutation: each wolf X3, with its own Pm, yields a copy whose component n
     is uniform in the bounds (14). Unchanged copies are left out so the merge keeps no duplicates.
+    With cfg.mutation == "local" (not the paper's) component n is instead uniform in
+    x_n +- scale (upper_n - lower_n)/2, clipped to the bounds: scale = a/a2 shrinks the mutation
+    with the convergence factor, so late mutants refine the pack instead of landing anywhere.
     """
     n, dim = X.shape
     goodness = -costs
@@ -134,7 +149,12 @@ def crossover_mutation(X: np.ndarray, costs: np.ndarray, lower: np.ndarray, uppe
     pos = rng.integers(0, dim, size=len(mutants))
     if len(mutants):
         m = X[mutants].copy()
-        m[np.arange(len(mutants)), pos] = rng.uniform(lower[pos], upper[pos])
+        rows = np.arange(len(mutants))
+        if cfg.mutation == "local":
+            half = 0.5 * scale * (upper[pos] - lower[pos])
+            m[rows, pos] = np.clip(m[rows, pos] + rng.uniform(-half, half), lower[pos], upper[pos])
+        else:
+            m[rows, pos] = rng.uniform(lower[pos], upper[pos])
         kids.append(m)
     return np.concatenate(kids) if kids else np.empty((0, dim))
 
@@ -195,17 +215,29 @@ def gwo_family(cost: BatchCost, lower, upper, n: int, iterations: int, rng: np.r
             a = sigmoid_factor(k, iterations, cfg.a1, cfg.a2, cfg.s_max)
         else:
             a = linear_factor(k, iterations, cfg.a2)
-        X = np.clip(gwo_move(X, leaders, a, rng), lower, upper)
-        f = np.asarray(cost(X), dtype=float)
-        evaluations += len(X)
-        if cfg.crossover_mutation:
-            kids = crossover_mutation(X, f, lower, upper, rng, cfg)
-            if len(kids):
-                kf = np.asarray(cost(kids), dtype=float)
-                evaluations += len(kids)
-                X, f = np.concatenate([X, kids]), np.concatenate([f, kf])
-                keep = np.argsort(f, kind="stable")[:n]
-                X, f = X[keep], f[keep]
+        scale = a / cfg.a2 if cfg.a2 else 1.0
+        if cfg.crossover_mutation and cfg.offspring == "before":
+            # offspring of the pack as it entered this iteration (its costs are known), evaluated in
+            # the same call as the moved pack: one cost call per iteration, the same count
+            kids = crossover_mutation(X, f, lower, upper, rng, cfg, scale)
+            X = np.clip(gwo_move(X, leaders, a, rng), lower, upper)
+            both = np.concatenate([X, kids]) if len(kids) else X
+            fb = np.asarray(cost(both), dtype=float)
+            evaluations += len(both)
+            keep = np.argsort(fb, kind="stable")[:n]
+            X, f = both[keep], fb[keep]
+        else:
+            X = np.clip(gwo_move(X, leaders, a, rng), lower, upper)
+            f = np.asarray(cost(X), dtype=float)
+            evaluations += len(X)
+            if cfg.crossover_mutation:
+                kids = crossover_mutation(X, f, lower, upper, rng, cfg, scale)
+                if len(kids):
+                    kf = np.asarray(cost(kids), dtype=float)
+                    evaluations += len(kids)
+                    X, f = np.concatenate([X, kids]), np.concatenate([f, kf])
+                    keep = np.argsort(f, kind="stable")[:n]
+                    X, f = X[keep], f[keep]
         i_best = int(np.argmin(f))
         if f[i_best] < best_f:
             best_x, best_f = X[i_best].copy(), float(f[i_best])
@@ -213,7 +245,10 @@ def gwo_family(cost: BatchCost, lower, upper, n: int, iterations: int, rng: np.r
         pool_f = np.concatenate([leader_f, f])
         if cfg.annealing and a < 1.0:
             if temperature is None:
-                temperature = initial_temperature(float(leader_f[0]))
+                if cfg.t0 == "spread":
+                    temperature = max(float(np.mean(f)) - float(leader_f[0]), 1e-300) / math.log(5.0)
+                else:
+                    temperature = initial_temperature(float(leader_f[0]))
             accept = metropolis_accept(float(f[i_best]), float(leader_f[0]), temperature, float(rng.random()))
             alpha_row = 3 + i_best if accept else 0
             temperature *= cfg.cooling
@@ -235,7 +270,8 @@ def gwo(cost: BatchCost, lower, upper, n: int, iterations: int, rng: np.random.G
 
 def gsgwo(cost: BatchCost, lower, upper, n: int, iterations: int, rng: np.random.Generator,
           init: np.ndarray | None = None, cfg: GSGWOConfig = GSGWOConfig()) -> OptResult:
-    """GSGWO: GWO with all three improvements of Sec. 3 (formulas 8-20)."""
+    """GSGWO: GWO with all three improvements of Sec. 3 (formulas 8-20); cfg defaults to the strict
+    readings (= optimize("gsgwo-paper")); optimize("gsgwo") uses IMPROVED_GSGWO."""
     return gwo_family(cost, lower, upper, n, iterations, rng, cfg, init, "gsgwo")
 
 

@@ -6,7 +6,10 @@ between a fixed start and goal (Sec. 7.1). Its cost is
     length + w_depth * integral(depth ds) + w_inside * (length inside) + w_flag * [any sample inside]
 
 where depth = max(0, r_infl - clearance) at samples taken along every segment at most
-`step_m` apart (half a cell by default), r_infl = robot radius + margin. The depth terms give the
+`step_m` apart (half a cell by default), r_infl = robot radius + margin. The clearance at a sample
+is interpolated bilinearly between cell centers, read from a table at half-cell spacing computed
+once per map (`ClearanceField.lut`): one gather per sample, and steps of a quarter of the old
+cell staircase; points off the map count as inside an obstacle. The depth terms give the
 optimizer a slope out of obstacles; the flag (scaled to the start-goal distance) makes every
 infeasible path cost more than any feasible one up to twice the straight line. A feasible path's
 cost is its length.
@@ -16,6 +19,7 @@ from __future__ import annotations
 import math
 from collections import OrderedDict
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 from scipy import ndimage
@@ -45,6 +49,40 @@ class ClearanceField:
         col = np.clip(((x - self.origin[0]) / self.resolution_m).astype(np.int64), 0, w - 1)
         row = np.clip(((y - self.origin[1]) / self.resolution_m).astype(np.int64), 0, h - 1)
         return self.clearance_m.ravel()[row * w + col]
+
+    LUT_SUB = 2  # lookup-table cells per grid cell and axis (half-cell spacing)
+
+    @cached_property
+    def lut(self) -> np.ndarray:
+        """The clearance interpolated bilinearly between cell centers, tabulated at the centers of a
+        grid LUT_SUB times finer, with a one-entry border of -resolution (off the map = inside an
+        obstacle). Computed once per field (and the field once per map): a sample's clearance is
+        then one gather (`PathCost.measure`), accurate to a quarter cell."""
+        h, w = self.clearance_m.shape
+        k = self.LUT_SUB
+        rows = (np.arange(h * k) + 0.5) / k - 0.5
+        cols = (np.arange(w * k) + 0.5) / k - 0.5
+        rr, cc = np.meshgrid(rows, cols, indexing="ij")
+        fine = ndimage.map_coordinates(self.clearance_m, [rr, cc], order=1, mode="nearest")
+        out = np.full((h * k + 2, w * k + 2), -self.resolution_m, dtype=np.float32)
+        out[1:-1, 1:-1] = fine
+        return out
+
+    def lut_lookup(self, u: np.ndarray, v: np.ndarray) -> np.ndarray:
+        """Clearance from `lut` at table coordinates u = (x - x0) LUT_SUB / res + 1 (v likewise)."""
+        t = self.lut
+        hh, ww = t.shape
+        c = np.clip(u.astype(np.int32), 0, ww - 1)
+        r = np.clip(v.astype(np.int32), 0, hh - 1)
+        return t.ravel()[r * ww + c]
+
+    def interpolate(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        """Clearance at world points (any shape) from `lut`; off the map: -res."""
+        k = self.LUT_SUB / self.resolution_m
+        u = (np.asarray(x, dtype=float) - self.origin[0]) * k + 1.0
+        v = (np.asarray(y, dtype=float) - self.origin[1]) * k + 1.0
+        # below 0 the int cast truncates toward 0: keep those in the border
+        return self.lut_lookup(np.maximum(u, 0.0), np.maximum(v, 0.0)).astype(float)
 
     def contains(self, xy) -> bool:
         h, w = self.clearance_m.shape
@@ -107,15 +145,22 @@ class PathCostWeights:
 class PathCost:
     """Batch cost of paths start -> W waypoints -> goal; call it with an (N, 2W) array.
 
-    `offset` (2W,), when given, is added to every decision vector: the optimizer then searches
-    waypoint coordinates relative to a reference path instead of the map origin.
+    Waypoint i of a decision vector x is `offset_i + x_i @ frame` (x_i = (x[2i], x[2i+1])). With the
+    defaults (no offset, identity frame) x holds the waypoints' world coordinates. `offset` (2W,)
+    puts the origin on a reference path (the straight line start -> goal in core.py); `frame` (2, 2),
+    rows orthonormal, turns the axes: rows (along, normal) of the line make x_i the waypoint's
+    offset along and across the line, in meters.
     """
 
     def __init__(self, field: ClearanceField, start, goal, inflation_m: float,
                  step_m: float | None = None, weights: PathCostWeights = PathCostWeights(),
-                 offset: np.ndarray | None = None):
+                 offset: np.ndarray | None = None, frame: np.ndarray | None = None, lookup: str = "cell"):
+        if lookup not in ("cell", "table"):
+            raise ValueError(f"unknown lookup {lookup!r}; choose cell or table")
+        self.lookup = lookup
         self.field = field
         self.offset = None if offset is None else np.asarray(offset, dtype=float).ravel()
+        self.frame = None if frame is None else np.asarray(frame, dtype=float).reshape(2, 2)
         self.start = np.asarray(start, dtype=float)
         self.goal = np.asarray(goal, dtype=float)
         self.inflation_m = float(inflation_m)
@@ -125,14 +170,69 @@ class PathCost:
 
     def points(self, X: np.ndarray) -> np.ndarray:
         """(N, 2W) decision vectors -> (N, W+2, 2) polylines from start to goal."""
-        X = np.atleast_2d(X)
+        X = np.atleast_2d(np.asarray(X, dtype=float))
         n = len(X)
-        mid = (X if self.offset is None else X + self.offset).reshape(n, -1, 2)
+        mid = X.reshape(n, -1, 2)
+        if self.frame is not None:
+            mid = mid @ self.frame
+        if self.offset is not None:
+            mid = mid + self.offset.reshape(-1, 2)
         ends = np.broadcast_to(self.start, (n, 1, 2)), np.broadcast_to(self.goal, (n, 1, 2))
         return np.concatenate([ends[0], mid, ends[1]], axis=1)
 
+    def to_decision(self, P: np.ndarray) -> np.ndarray:
+        """The inverse of `points` on the intermediate waypoints: (N, W, 2) world points -> (N, 2W)."""
+        P = np.asarray(P, dtype=float)
+        if self.offset is not None:
+            P = P - self.offset.reshape(-1, 2)
+        if self.frame is not None:
+            P = P @ self.frame.T
+        return P.reshape(len(P), -1)
+
     def measure(self, P: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """Polylines (N, M, 2) -> (length, integral of depth, length inside, samples inside), each (N,).
+
+        lookup="cell" (the default): `_measure_cells`, the nearest cell's clearance. lookup="table":
+        the bilinear table `ClearanceField.lut`, sampled as follows. A segment of length L gets c = ceil(L / step_m) + 1 samples, at arc lengths 0, step_m,
+        2 step_m, ... and its end point, so a segment's samples do not depend on the batch it is in
+        (the feasibility check of one path agrees with the cost of the batch). All segments share
+        one (N, M-1, S) array (S the largest c, the rest masked), one bilinear gather, no
+        per-segment bookkeeping. A sample stands for ds = L / (c - 1).
+        """
+        P = np.asarray(P, dtype=float)
+        if self.lookup == "cell":
+            return self._measure_cells(P)
+        n, m, _ = P.shape
+        a = P[:, :-1]
+        d = P[:, 1:] - a
+        seg_len = np.hypot(d[..., 0], d[..., 1])  # (n, m-1)
+        length = seg_len.sum(axis=1)
+        last = np.ceil(seg_len / self.step_m)  # index of the end sample, c - 1
+        j = np.arange(int(last.max()) + 1 if last.size else 1, dtype=float)
+        t = np.minimum(j * (self.step_m / np.maximum(seg_len, 1e-300))[..., None], 1.0)
+        f = self.field
+        k = f.LUT_SUB / f.resolution_m
+        hh, ww = f.lut.shape
+        # table coordinates; vertices clipped into the table (its border reads as inside), so every
+        # sample, a convex combination of two vertices, indexes the table without a per-sample clip
+        Pu = np.empty_like(P)
+        Pu[..., 0] = np.clip((P[..., 0] - f.origin[0]) * k + 1.0, 0.0, ww - 1.0)
+        Pu[..., 1] = np.clip((P[..., 1] - f.origin[1]) * k + 1.0, 0.0, hh - 1.0)
+        a_u, d_u = Pu[:, :-1], Pu[:, 1:] - Pu[:, :-1]
+        col = (a_u[..., 0, None] + d_u[..., 0, None] * t).astype(np.int32)
+        row = (a_u[..., 1, None] + d_u[..., 1, None] * t).astype(np.int32)
+        clear = f.lut.ravel()[row * ww + col]  # (n, m-1, S)
+        valid = j <= last[..., None]
+        depth = np.where(valid, np.maximum(self.inflation_m - clear, 0.0), 0.0)
+        inside = depth > 0.0
+        ds = seg_len / np.maximum(last, 1.0)  # (n, m-1)
+        pen = np.einsum("ijk,ij->i", depth, ds)
+        in_len = np.einsum("ijk,ij->i", inside.astype(float), ds)
+        in_count = inside.reshape(n, -1).sum(axis=1)
+        return length, pen, in_len, in_count
+
+    def _measure_cells(self, P: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """`measure` with lookup="cell": the clearance of the cell a sample falls in (nearest cell).
 
         Every segment gets max(ceil(len/step), 1) + 1 samples (both ends included), all segments of all
         paths flattened into one array so the lookup is one fancy index.

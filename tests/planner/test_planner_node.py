@@ -214,7 +214,7 @@ HUGGING = (1.65, 2.0)  # 0.25 m left of paper-s1's first box: outside the robot 
 
 
 def test_a_start_inside_the_inflation_is_nudged_free_and_the_path_begins_at_the_pose():
-    h = planned()
+    h = planned(lockstep=True)  # only the request plans (the pose may be > STRAY_M off the first plan)
     infl = h.planner.config.inflation_m
     assert check_endpoints(GRID, HUGGING, GOAL, infl) == "start_occupied"  # what the core says alone
     h.handle("odom", odom_msg(2.5, HUGGING))
