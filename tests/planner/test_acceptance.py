@@ -49,3 +49,10 @@ def test_gsgwo_post_processed_mean_beats_gwo_and_pso(runs):
     _, out = runs
     mean = {n: np.mean([r.post_length_m for r in rs if r.feasible]) for n, rs in out.items()}
     assert mean["gsgwo"] < mean["gwo"] and mean["gsgwo"] < mean["pso"]
+
+
+def test_gsgwo_raw_mean_beats_gwo_and_pso(runs):
+    """The optimizer's own path (no shortcutting): gsgwo (Smax = 10) below GWO and PSO."""
+    _, out = runs
+    mean = {n: np.mean([r.length_m for r in rs if r.feasible]) for n, rs in out.items()}
+    assert mean["gsgwo"] < mean["gwo"] and mean["gsgwo"] < mean["pso"]

@@ -136,3 +136,15 @@ def test_sphere_reaches_tiny_values():
     for name in ("gwo", "gsgwo"):
         assert opt.optimize(name, f.fn, lo, hi, 50, 500, np.random.default_rng(0)).cost < 1e-20
     assert opt.pso(f.fn, lo, hi, 50, 500, np.random.default_rng(0)).cost < 10.0
+
+
+def test_gsgwo_beats_gwo_on_rastrigin_at_equal_evaluations():
+    """gsgwo (Smax = 10) at N = 50, 500 iterations against GWO given as many iterations as it takes
+    to spend the same evaluations (GSGWO also evaluates its offspring, ~1.7 N per iteration).
+    Sphere does not hold at equal evaluations (README.md)."""
+    f = FUNCTIONS["f5"]
+    lo, hi = f.bounds
+    g = [opt.optimize("gsgwo", f.fn, lo, hi, 50, 500, np.random.default_rng(s)) for s in range(3)]
+    w = [opt.gwo(f.fn, lo, hi, 50, r.evaluations // 50 - 1, np.random.default_rng(s)).cost for s, r in enumerate(g)]
+    assert all(20 * 50 * 25 < r.evaluations for r in g)  # i.e. GWO got > 500 iterations
+    assert np.mean([r.cost for r in g]) < 1e-6 < np.mean(w)
