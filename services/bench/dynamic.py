@@ -18,6 +18,8 @@ the sim timeout. Table per method × count: success rate (reached; a collision e
 reached means collision-free), the share of runs that ended in a collision, mean path length and
 mean time to goal over the successful runs (None when there are none), and the least and the mean of
 the runs' min clearance (robot edge to the nearest ground-truth obstacle, walls not counted).
+`errors`: runs that gave no summary even when tried again (a service failed to start, say); they
+are machinery failures, not the method's, and are left out of the rates.
 
 Output under --out (default logs/bench): dynamic-<utc>.json (write_json), dynamic-<utc>-fig10.png
 (mean path length against the count, per method), dynamic-<utc>-fig9-<method>.png (the largest
@@ -46,7 +48,7 @@ METHODS = {  # name -> (controller, extra run flags)
 }
 MAX_COUNT = 6
 STATIC_NAME = "paper-s2-static"
-COLUMNS = ["method", "count", "scenario", "runs", "success", "collided", "path_m", "path_std_m", "time_s",
+COLUMNS = ["method", "count", "scenario", "runs", "errors", "success", "collided", "path_m", "path_std_m", "time_s",
            "min_clear_m", "mean_clear_m"]
 COLORS = {"dwa": "tab:blue", "fusion": "tab:red", "fusion-no-adaptive-speed": "tab:green",
           "fusion-no-path-offset": "tab:purple"}
@@ -112,13 +114,20 @@ def count_label(count: int) -> str:
 
 
 def summarise(runs: list[dict]) -> dict:
-    """One table row's numbers from the runs of one method and count."""
+    """One table row's numbers from the runs of one method and count.
+
+    Runs with an `error` (no summary: the machinery failed, see runs.run_one) are counted in
+    `errors` and left out of every rate and mean.
+    """
+    errors = sum(1 for r in runs if "error" in r)
+    runs = [r for r in runs if "error" not in r]
     ok = [r for r in runs if r.get("reached")]
     clear = [r["min_clearance_m"] for r in runs if _finite(r.get("min_clearance_m"))]
     lengths = [r["path_length_m"] for r in ok if _finite(r.get("path_length_m"))]
     times = [r["time_s"] for r in ok if _finite(r.get("time_s"))]
     return {
         "runs": len(runs),
+        "errors": errors,
         "success": len(ok) / len(runs) if runs else 0.0,
         "collided": sum(1 for r in runs if r.get("collisions", 0) > 0) / len(runs) if runs else 0.0,
         "path_m": float(np.mean(lengths)) if lengths else None,

@@ -44,24 +44,36 @@ class RunSpec:
         return cmd
 
 
-def run_one(spec: RunSpec) -> dict:
-    """One `wolfnav run --json`: its summary with `wall_s` (whole process) and `exit_code` added.
+def run_one(spec: RunSpec, retries: int = 1) -> dict:
+    """One `wolfnav run --json`: its summary with `wall_s` (whole process), `exit_code`, `attempts`.
 
-    A child that prints no JSON (crash, exit 2, hang) gives {"reached": False, "reason": ...} so a
-    batch goes on; the reason carries the last line of its stderr.
+    A child that prints no JSON (a service that failed to start, a crash, exit 2, a hang) is an
+    error of the machinery, not an outcome of the run: it is tried again up to `retries` times, and
+    if it never gives a summary the result is {"reached": False, "error": <why>, ...} so that a
+    batch goes on and its tables can leave it out. `error` carries the last line of stderr.
     """
+    for attempt in range(1, retries + 2):
+        summary = _attempt(spec)
+        summary["attempts"] = attempt
+        if "error" not in summary:
+            break
+    return summary
+
+
+def _attempt(spec: RunSpec) -> dict:
     t0 = time.perf_counter()
+    wall_limit_s = (spec.timeout_s / spec.rate if spec.rate > 0 else spec.timeout_s) + WALL_MARGIN_S
     try:
-        proc = subprocess.run(spec.argv(), capture_output=True, text=True,
-                              timeout=(spec.timeout_s / spec.rate if spec.rate > 0 else spec.timeout_s) + WALL_MARGIN_S)
+        proc = subprocess.run(spec.argv(), capture_output=True, text=True, timeout=wall_limit_s)
     except subprocess.TimeoutExpired:
-        return {"reached": False, "collisions": 0, "reason": "hung (wall timeout)", "exit_code": None,
-                "wall_s": time.perf_counter() - t0}
+        return {"reached": False, "collisions": 0, "reason": "error", "error": "hung (wall timeout)",
+                "exit_code": None, "wall_s": time.perf_counter() - t0}
     wall = time.perf_counter() - t0
     summary = _last_json(proc.stdout)
     if summary is None:
         tail = (proc.stderr.strip().splitlines() or ["no output"])[-1]
-        summary = {"reached": False, "collisions": 0, "reason": f"no summary (exit {proc.returncode}): {tail}"}
+        summary = {"reached": False, "collisions": 0, "reason": "error",
+                   "error": f"no summary (exit {proc.returncode}): {tail}"}
     summary["exit_code"] = proc.returncode
     summary["wall_s"] = wall
     return summary

@@ -36,6 +36,8 @@ def test_summarise_counts_only_successes_for_length_and_time():
     assert s["path_m"] == 15.0 and s["time_s"] == 25.0
     assert s["min_clear_m"] == -0.02 and s["mean_clear_m"] == pytest.approx(0.38 / 3)
     assert dynamic.summarise([runs[1]])["path_m"] is None
+    broken = dynamic.summarise(runs + [{"reached": False, "collisions": 0, "error": "no summary (exit 1)"}])
+    assert broken["errors"] == 1 and broken["runs"] == 3 and broken["success"] == s["success"]
 
 
 def test_bad_counts_and_methods_are_input_errors():
@@ -63,7 +65,7 @@ def test_suite_one_seed_one_count(tmp_path):
             assert row[key] is None or math.isfinite(row[key]), (row["method"], key)
         assert (row["path_m"] is None) == (row["success"] == 0.0)
     for run in doc["runs"]:
-        assert "no summary" not in str(run.get("reason")) and run["exit_code"] in (0, 1)
+        assert "error" not in run and run["exit_code"] in (0, 1)
     stem = out.stem
     for png in [f"{stem}-fig10.png"] + [f"{stem}-fig9-{m}.png" for m in dynamic.METHODS]:
         assert (tmp_path / png).stat().st_size > 1000, png
