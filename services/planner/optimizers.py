@@ -47,7 +47,10 @@ class GSGWOConfig:
     t0: str = "alpha"  # (17) T0 = |f_alpha| / ln 5 ("alpha"), or the pack's spread (mean - alpha) / ln 5
     mutation: str = "uniform"  # (14) y_n uniform in the bounds, or "local": uniform in x_n +- (a/a2) half-width
     offspring: str = "moved"  # cross/mutate the moved pack ("moved", one more cost call per iteration), or
-    #                           the pack before the move ("before": moved pack + offspring in one call)
+    #                           the pack before the move ("before": moved pack + offspring in one call), or
+    #                           "inplace": the moved pack itself is crossed/mutated (X', N wolves, N evaluations
+    #                           per iteration as GWO) and merged with the pack before the move X (2N -> best N)
+    mutation_centre: str = "self"  # "local" mutation around the wolf's own x_n ("self") or the alpha's ("alpha")
 
 
 # The paper's Table 3 columns: GWO1 = crossover/mutation + annealing, GWO2 = convergence factor only,
@@ -116,8 +119,37 @@ def adaptive_probability(goodness: np.ndarray, g_avg: float, g_max: float, p_hi:
     return np.where(g >= g_avg, np.clip(p, p_lo, p_hi), p_hi)
 
 
+def _draw_operators(X: np.ndarray, costs: np.ndarray, lower: np.ndarray, upper: np.ndarray,
+                    rng: np.random.Generator, cfg: GSGWOConfig, scale: float, alpha: np.ndarray | None):
+    """The random draws of (9)-(16) on the pack X: (pairs that cross (P, 2), their positions n (P,),
+    mutants (M,), their positions (M,), the mutated values (M,))."""
+    n, dim = X.shape
+    goodness = -costs
+    g_avg, g_max = float(np.mean(goodness)), float(np.max(goodness))
+    pairs = rng.permutation(n)[: n - n % 2].reshape(-1, 2)
+    cross, c_pos = pairs[:0], np.zeros(0, dtype=np.int64)
+    if len(pairs):
+        pc = adaptive_probability(np.maximum(goodness[pairs[:, 0]], goodness[pairs[:, 1]]),
+                                  g_avg, g_max, cfg.pc1, cfg.pc2)
+        cross = pairs[rng.random(len(pairs)) < pc]
+        c_pos = rng.integers(0, dim, size=len(cross))
+    pm = adaptive_probability(goodness, g_avg, g_max, cfg.pm1, cfg.pm2)
+    mutants = np.flatnonzero(rng.random(n) < pm)
+    m_pos = rng.integers(0, dim, size=len(mutants))
+    values = X[mutants, m_pos]
+    if len(mutants):
+        if cfg.mutation == "local":
+            centre = values if cfg.mutation_centre == "self" or alpha is None else alpha[m_pos]
+            half = 0.5 * scale * (upper[m_pos] - lower[m_pos])
+            values = np.clip(centre + rng.uniform(-half, half), lower[m_pos], upper[m_pos])
+        else:
+            values = rng.uniform(lower[m_pos], upper[m_pos])
+    return cross, c_pos, mutants, m_pos, values
+
+
 def crossover_mutation(X: np.ndarray, costs: np.ndarray, lower: np.ndarray, upper: np.ndarray,
-                       rng: np.random.Generator, cfg: GSGWOConfig, scale: float = 1.0) -> np.ndarray:
+                       rng: np.random.Generator, cfg: GSGWOConfig, scale: float = 1.0,
+                       alpha: np.ndarray | None = None) -> np.ndarray:
     """Formulas (9)-(14): the offspring X' of one generation (only the wolves that changed).
 
     Crossover: the pack is paired at random; a pair (X1, X2) crosses with probability Pc of the
@@ -125,38 +157,38 @@ def crossover_mutation(X: np.ndarray, costs: np.ndarray, lower: np.ndarray, uppe
     as (12)/(13) print it. Mutation: each wolf X3, with its own Pm, yields a copy whose component n
     is uniform in the bounds (14). Unchanged copies are left out so the merge keeps no duplicates.
     With cfg.mutation == "local" (not the paper's) component n is instead uniform in
-    x_n +- scale (upper_n - lower_n)/2, clipped to the bounds: scale = a/a2 shrinks the mutation
-    with the convergence factor, so late mutants refine the pack instead of landing anywhere.
+    c_n +- scale (upper_n - lower_n)/2, clipped to the bounds, c the wolf itself
+    (cfg.mutation_centre "self") or `alpha` ("alpha", drawn near the alpha): scale = a/a2 shrinks
+    the mutation with the convergence factor, so late mutants refine the pack.
     """
-    n, dim = X.shape
-    goodness = -costs
-    g_avg, g_max = float(np.mean(goodness)), float(np.max(goodness))
+    cross, c_pos, mutants, m_pos, values = _draw_operators(X, costs, lower, upper, rng, cfg, scale, alpha)
     kids = []
-    perm = rng.permutation(n)
-    pairs = perm[: n - n % 2].reshape(-1, 2)
-    if len(pairs):
-        pc = adaptive_probability(np.maximum(goodness[pairs[:, 0]], goodness[pairs[:, 1]]),
-                                  g_avg, g_max, cfg.pc1, cfg.pc2)
-        cross = pairs[rng.random(len(pairs)) < pc]
-        pos = rng.integers(0, dim, size=len(cross))
-        if len(cross):
-            c1, c2 = X[cross[:, 0]].copy(), X[cross[:, 1]].copy()
-            rows = np.arange(len(cross))
-            c1[rows, pos], c2[rows, pos] = X[cross[:, 1], pos], X[cross[:, 0], pos]
-            kids += [c1, c2]
-    pm = adaptive_probability(goodness, g_avg, g_max, cfg.pm1, cfg.pm2)
-    mutants = np.flatnonzero(rng.random(n) < pm)
-    pos = rng.integers(0, dim, size=len(mutants))
+    if len(cross):
+        c1, c2 = X[cross[:, 0]].copy(), X[cross[:, 1]].copy()
+        rows = np.arange(len(cross))
+        c1[rows, c_pos], c2[rows, c_pos] = X[cross[:, 1], c_pos], X[cross[:, 0], c_pos]
+        kids += [c1, c2]
     if len(mutants):
         m = X[mutants].copy()
-        rows = np.arange(len(mutants))
-        if cfg.mutation == "local":
-            half = 0.5 * scale * (upper[pos] - lower[pos])
-            m[rows, pos] = np.clip(m[rows, pos] + rng.uniform(-half, half), lower[pos], upper[pos])
-        else:
-            m[rows, pos] = rng.uniform(lower[pos], upper[pos])
+        m[np.arange(len(mutants)), m_pos] = values
         kids.append(m)
-    return np.concatenate(kids) if kids else np.empty((0, dim))
+    return np.concatenate(kids) if kids else np.empty((0, X.shape[1]))
+
+
+def crossover_mutation_inplace(X: np.ndarray, costs: np.ndarray, lower: np.ndarray, upper: np.ndarray,
+                               rng: np.random.Generator, cfg: GSGWOConfig, scale: float = 1.0,
+                               alpha: np.ndarray | None = None) -> np.ndarray:
+    """Formulas (9)-(16) applied to the pack itself (reading `offspring="inplace"`): a copy X' of X
+    (N rows) in which the crossed pairs exchange component n and the mutated wolves get a new
+    component n (mutation as in `crossover_mutation`). `costs` are those of the wolves' parents
+    (the pack before the GWO move: the moved wolves are not evaluated yet), so Pc/Pm (15)/(16)
+    rank a wolf by where it came from.
+    """
+    cross, c_pos, mutants, m_pos, values = _draw_operators(X, costs, lower, upper, rng, cfg, scale, alpha)
+    out = X.copy()
+    out[cross[:, 0], c_pos], out[cross[:, 1], c_pos] = X[cross[:, 1], c_pos], X[cross[:, 0], c_pos]
+    out[mutants, m_pos] = values
+    return out
 
 
 # --- GSGWO improvement 3: simulated annealing on the alpha ----------------------------------
@@ -196,6 +228,13 @@ def gwo_family(cost: BatchCost, lower, upper, n: int, iterations: int, rng: np.r
     replaces alpha by the Metropolis rule (19)/(20) at temperature T (T0 by (17) when the late stage
     begins, then T <- lambda T (18) per iteration); beta and delta are the best two of the rest.
     The best solution ever evaluated is kept apart and returned.
+
+    Readings of the merge (cfg.offspring; README.md has the measurements): "moved" (default) crosses
+    and mutates the moved pack and evaluates only the changed copies (~1.75 N evaluations per
+    iteration on the benchmarks); "inplace" crosses and mutates the moved pack itself (X', N rows,
+    `crossover_mutation_inplace`) and merges it with the pack before the move X, the better N going
+    on: N evaluations per iteration, as GWO. On sphere no reading beats GWO at equal evaluations:
+    the sigmoid (8) leaves a ~ 0 from k ~ 0.6 K, and the pack stalls near 1e-31.
     """
     lower = np.asarray(lower, dtype=float)
     upper = np.asarray(upper, dtype=float)
@@ -216,7 +255,18 @@ def gwo_family(cost: BatchCost, lower, upper, n: int, iterations: int, rng: np.r
         else:
             a = linear_factor(k, iterations, cfg.a2)
         scale = a / cfg.a2 if cfg.a2 else 1.0
-        if cfg.crossover_mutation and cfg.offspring == "before":
+        if cfg.crossover_mutation and cfg.offspring.startswith("inplace"):
+            moved = np.clip(gwo_move(X, leaders, a, rng), lower, upper)
+            moved = crossover_mutation_inplace(moved, f, lower, upper, rng, cfg, scale, leaders[0])
+            fm = np.asarray(cost(moved), dtype=float)
+            evaluations += len(moved)
+            if cfg.offspring == "inplace":
+                both, fb = np.concatenate([X, moved]), np.concatenate([f, fm])
+                keep = np.argsort(fb, kind="stable")[:n]
+                X, f = both[keep], fb[keep]
+            else:
+                X, f = moved, fm
+        elif cfg.crossover_mutation and cfg.offspring == "before":
             # offspring of the pack as it entered this iteration (its costs are known), evaluated in
             # the same call as the moved pack: one cost call per iteration, the same count
             kids = crossover_mutation(X, f, lower, upper, rng, cfg, scale)
@@ -231,7 +281,7 @@ def gwo_family(cost: BatchCost, lower, upper, n: int, iterations: int, rng: np.r
             f = np.asarray(cost(X), dtype=float)
             evaluations += len(X)
             if cfg.crossover_mutation:
-                kids = crossover_mutation(X, f, lower, upper, rng, cfg, scale)
+                kids = crossover_mutation(X, f, lower, upper, rng, cfg, scale, leaders[0])
                 if len(kids):
                     kf = np.asarray(cost(kids), dtype=float)
                     evaluations += len(kids)

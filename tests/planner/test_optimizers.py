@@ -138,13 +138,39 @@ def test_sphere_reaches_tiny_values():
     assert opt.pso(f.fn, lo, hi, 50, 500, np.random.default_rng(0)).cost < 10.0
 
 
+def _equal_evaluations(key, seeds, name="gsgwo"):
+    """name at N = 50, 500 iterations, and GWO given iterations = evaluations // N - 1, i.e. the
+    same number of cost evaluations (N per iteration plus N for the initial pack)."""
+    f = FUNCTIONS[key]
+    lo, hi = f.bounds
+    g = [opt.optimize(name, f.fn, lo, hi, 50, 500, np.random.default_rng(s)) for s in seeds]
+    w = [opt.gwo(f.fn, lo, hi, 50, r.evaluations // 50 - 1, np.random.default_rng(s)) for s, r in enumerate(g)]
+    assert all(abs(r.evaluations - q.evaluations) < 50 for r, q in zip(g, w))
+    return [r.cost for r in g], [r.cost for r in w]
+
+
+@pytest.mark.xfail(strict=True, reason="open: on sphere GSGWO's sigmoid a(k) ~ 0 from k ~ 0.6 K freezes the "
+                   "pack near 1e-31 while GWO at equal evaluations reaches ~1e-67 (README.md, readings tried)")
+def test_gsgwo_beats_gwo_on_sphere_at_equal_evaluations():
+    """The sphere half of the acceptance line, at equal evaluations (GWO ~880 iterations against
+    gsgwo's 500, which also evaluates its offspring). Does not hold with any reading tried; strict
+    xfail, so this fails loudly the day it starts to hold."""
+    g, w = _equal_evaluations("f1", range(3))
+    assert np.mean(g) < np.mean(w)
+
+
 def test_gsgwo_beats_gwo_on_rastrigin_at_equal_evaluations():
     """gsgwo (Smax = 10) at N = 50, 500 iterations against GWO given as many iterations as it takes
-    to spend the same evaluations (GSGWO also evaluates its offspring, ~1.7 N per iteration).
-    Sphere does not hold at equal evaluations (README.md)."""
-    f = FUNCTIONS["f5"]
+    to spend the same evaluations (GSGWO also evaluates its offspring, ~1.7 N per iteration)."""
+    g, w = _equal_evaluations("f5", range(3))
+    assert np.mean(g) < 1e-6 < np.mean(w)
+
+
+def test_inplace_reading_spends_gwo_evaluations():
+    """offspring="inplace": the moved pack itself is crossed/mutated, N evaluations per iteration."""
+    f = FUNCTIONS["f1"]
     lo, hi = f.bounds
-    g = [opt.optimize("gsgwo", f.fn, lo, hi, 50, 500, np.random.default_rng(s)) for s in range(3)]
-    w = [opt.gwo(f.fn, lo, hi, 50, r.evaluations // 50 - 1, np.random.default_rng(s)).cost for s, r in enumerate(g)]
-    assert all(20 * 50 * 25 < r.evaluations for r in g)  # i.e. GWO got > 500 iterations
-    assert np.mean([r.cost for r in g]) < 1e-6 < np.mean(w)
+    cfg = opt.GSGWOConfig(s_max=10.0, offspring="inplace")
+    r = opt.gwo_family(f.fn, lo, hi, 20, 30, np.random.default_rng(0), cfg)
+    assert r.evaluations == 20 * 31 and np.all(np.diff(r.curve) <= 0)
+    assert r.cost == pytest.approx(f.fn(r.x[None])[0])
