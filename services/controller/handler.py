@@ -27,7 +27,12 @@ the scan's stamp t. The planner answers every request with a planner/status stam
 cmd_vel comes out of `handle` once that status is there and, when it is `ok`, a plan stamped >= t
 too (so the next scan steers by the new plan), or out of `replan_timeout()` when the node gives up
 waiting. With lockstep the handler also asks for the replan when the robot is more than `stray_m`
-off the plan (the lockstep planner does not watch that itself). Without lockstep nothing is held.
+off the plan (the lockstep planner does not watch that itself). Two more lockstep rules keep the
+first tick deterministic (the sim republishes scan(0) until the first plan, then opens tick 0,
+and any cmd_vel stamped 0 closes it): a scan that finds no plan or no goal is held
+(`waiting_plan`) and stepped as soon as they arrive (`plan_timeout()` answers it with no_plan
+when the node gives up), and a scan with the stamp of the last computed step gets that same
+answer again without a second core step. Without lockstep nothing is held.
 """
 from __future__ import annotations
 
@@ -64,6 +69,8 @@ class ControllerHandler:
         self._held = None  # that cmd_vel
         self._answer = None  # the planner/status answering it, once here
         self._plan_ns = -1  # header stamp of the last plan received
+        self.waiting_plan = None  # lockstep: the scan held until plan and goal are in
+        self._answered: tuple[int, Outgoing] | None = None  # lockstep: (stamp ns, answer) of the last step
         self.config = controller.config
         self.odoms: OrderedDict[int, Any] = OrderedDict()  # stamp ns -> Odometry, arrival order
         self.odom_buffer = odom_buffer
@@ -83,7 +90,11 @@ class ControllerHandler:
         on = {"odom": self.on_odom, "plan": self.on_plan, "goal_pose": self.on_goal}.get(key)
         if on is not None:
             on(msg)
-        return self._release_if_answered() if key == "plan" else []
+        out = self._release_if_answered() if key == "plan" else []
+        if key in ("plan", "goal_pose") and self.waiting_plan is not None:
+            held, self.waiting_plan = self.waiting_plan, None
+            out += self._step(held)  # held again if still not enough
+        return out
 
     def on_odom(self, msg) -> None:
         ns = m.to_ns(msg.header.stamp)
@@ -103,6 +114,13 @@ class ControllerHandler:
         if self.awaiting_replan is not None and m.to_ns(msg.header.stamp) == m.to_ns(self.awaiting_replan):
             self._answer = msg
         return self._release_if_answered()
+
+    def plan_timeout(self) -> Outgoing:
+        """The node waited long enough for a plan: answer the held scan as without lockstep."""
+        if self.waiting_plan is None:
+            return []
+        held, self.waiting_plan = self.waiting_plan, None
+        return self._step(held, hold=False)
 
     def replan_timeout(self) -> Outgoing:
         """The node waited long enough: publish the held cmd_vel anyway, and say so on rosout."""
@@ -138,16 +156,23 @@ class ControllerHandler:
 
     def on_scan(self, msg) -> Outgoing:
         late = self._release() if self.awaiting_replan is not None else []  # a node that did not wait
+        late += self.plan_timeout()
         return late + self._step(msg)
 
-    def _step(self, msg) -> Outgoing:
+    def _step(self, msg, hold: bool = True) -> Outgoing:
         stamp = msg.header.stamp
         ns = m.to_ns(stamp)
         if self._last_scan_ns is not None and ns < self._last_scan_ns:
             self.controller.reset()  # time went back: a new run; forget progress and local goals
+            self._answered = None
         self._last_scan_ns = ns
+        if self.lockstep and self._answered is not None and self._answered[0] == ns:
+            return list(self._answered[1])  # the same scan again (t = 0 republished): the same answer
         odom = self.odoms.get(ns, self.latest_odom)
         why = self._refuse(msg, odom)
+        if why and hold and self.lockstep and why[0] in (Status.NO_PLAN.value, "no_goal"):
+            self.waiting_plan = msg  # lockstep time starts with the first plan: it is on its way
+            return []
         if why:
             status, reason = why
             pose = m.odom_state(odom)[:3] if odom is not None else None
@@ -168,6 +193,8 @@ class ControllerHandler:
         msgs = self._publish(stamp, out.status.value, v_cmd, w_cmd, reason, out.trajectory, out,
                              self._min_obs(inp.scan), replan)
         if not (self.lockstep and replan):
+            if self.lockstep:
+                self._answered = (ns, msgs)
             return msgs
         # the handshake: status (the request) out now, cmd_vel once the planner has answered it
         held = dict(msgs)

@@ -7,7 +7,8 @@ bounded waits, handling other events meanwhile (scans queue behind):
   for it (LOCKSTEP_ODOM_WAIT_S with --lockstep, where it is certainly coming), then goes ahead with
   the latest odom;
 - with --lockstep, the replan handshake: a step that asks for a replan has published its status;
-  its cmd_vel waits up to REPLAN_WAIT_S for the planner's answer (handler.awaiting_replan).
+  its cmd_vel waits up to REPLAN_WAIT_S for the planner's answer (handler.awaiting_replan);
+- with --lockstep, a scan without plan or goal waits up to PLAN_WAIT_S for them (handler.waiting_plan).
 """
 from __future__ import annotations
 
@@ -30,6 +31,7 @@ LOCKSTEP_ODOM_WAIT_S = 1.0  # the same in lockstep: the sim sent odom(t) before 
 # Wall time a held cmd_vel waits for the planner's answer. Below the sim's lockstep timeout (2 s),
 # so that even a slow answer closes the tick it belongs to; a plan takes ~0.05-0.6 s.
 REPLAN_WAIT_S = 1.5
+PLAN_WAIT_S = 10.0  # lockstep: a scan without plan or goal waits this long for them (the sim does too)
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
@@ -88,6 +90,9 @@ def serve(node: Node, handler: ControllerHandler, odom_wait_s: float | None = No
         if event.key == "scan":
             _wait(node, handler, lambda: handler.has_odom_at(event.msg.header.stamp), later, odom_wait_s, publish)
         publish(handler.handle(event.key, event.msg))
+        if handler.waiting_plan is not None:  # lockstep: the first plan is on its way
+            if not _wait(node, handler, lambda: handler.waiting_plan is None, later, PLAN_WAIT_S, publish):
+                publish(handler.plan_timeout())
         if handler.awaiting_replan is not None:  # lockstep: the status went out, the cmd_vel waits
             if not _wait(node, handler, lambda: handler.awaiting_replan is None, later, replan_wait_s, publish):
                 publish(handler.replan_timeout())

@@ -290,3 +290,24 @@ def test_without_lockstep_nothing_is_held_and_straying_is_the_planners_business(
     h = lockstep_handler(lockstep=False)
     out = outputs(ask(h))
     assert not out["controller/status"].replan_requested and h.awaiting_replan is None
+
+
+def test_lockstep_scan_without_a_plan_waits_for_it_and_a_repeated_stamp_gets_the_same_answer(plan_xy):
+    h = ControllerHandler(make_controller("idwa", ControllerConfig()), lockstep=True)
+    h.handle("goal_pose", m.pose_stamped(0.0, *GOAL))
+    h.handle("odom", odom_msg(0.0, start_pose()))
+    scan = scan_msg(Sim(SCENARIO), 0.0)
+    assert h.handle("scan", scan) == [] and h.waiting_plan is scan  # lockstep time starts with the plan
+    first = outputs(h.handle("plan", m.path(0.0, plan_xy)))  # the held scan is stepped on the plan
+    assert first["controller/status"].status == "ok" and first["cmd_vel"].twist.linear.x > 0.0
+    again = outputs(h.handle("scan", scan))  # t = 0 republished, then tick 0: one core step, one answer
+    assert codec.encode("geometry_msgs/msg/TwistStamped", again["cmd_vel"]) == \
+        codec.encode("geometry_msgs/msg/TwistStamped", first["cmd_vel"])
+    # no plan ever: the node gives up and the scan gets the usual no_plan zero
+    h2 = ControllerHandler(make_controller("idwa", ControllerConfig()), lockstep=True)
+    h2.handle("goal_pose", m.pose_stamped(0.0, *GOAL))
+    h2.handle("odom", odom_msg(0.0, start_pose()))
+    assert h2.handle("scan", scan) == []
+    out = outputs(h2.plan_timeout())
+    assert out["controller/status"].status == "no_plan" and out["cmd_vel"].twist.linear.x == 0.0
+    assert h2.plan_timeout() == []
