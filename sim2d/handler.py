@@ -124,6 +124,9 @@ class SimHandler:
     def running(self) -> bool:
         return self.started and self.ready
 
+    def goal_reached(self) -> bool:
+        return self.distance_to_goal_m() <= self.sim.scenario.robot.goal_tolerance_m
+
     def distance_to_goal_m(self) -> float:
         x, y, _ = self.sim.pose
         return math.hypot(x - self.goal[0], y - self.goal[1])

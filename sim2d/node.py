@@ -97,6 +97,13 @@ def _wait_for_plan(node: Node, handler: SimHandler, publish, feed) -> None:
 def _lockstep(node: Node, handler: SimHandler, publish, feed, timeout_s: float) -> None:
     while not node.stop.is_set():
         if handler.awaiting is None:
+            if handler.goal_reached():
+                # The run is over: time stops here, so that two lockstep runs record the same
+                # sequence however long the launcher takes to stop everyone.
+                log.info("goal reached at t = %.2f s: lockstep time stops", handler.t)
+                while not node.stop.is_set():
+                    feed(node.next_event(0.1))
+                return
             publish(handler.step())
             continue
         deadline = time.monotonic() + timeout_s

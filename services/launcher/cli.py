@@ -204,7 +204,9 @@ def main(args: argparse.Namespace) -> int:
             monitor.finish(False, "interrupted")
         exit_code = 0 if monitor.outcome.reached else 1
     finally:
-        stop_all(services)
+        # The recorder goes last, so that it gets everything the others said up to their end.
+        stop_all([s for s in services if s.name != "recorder"])
+        stop_all([s for s in services if s.name == "recorder"])
         node.close()
 
     summary = monitor.summary(str(record) if record else None)
