@@ -45,7 +45,8 @@ class PlannerConfig:
     postprocess: bool = True  # shortcut the raw path into post_waypoints
     relative: bool = True  # decision vector = waypoint offsets from the straight line (see create_plan)
     frame: str = "xy"  # axes of those offsets: "line" (along, normal to start -> goal) or "xy" (the map's)
-    restart_iterations: float = 1.0  # a restart runs this fraction of K (at least 1 iteration)
+    restart_iterations: float = 0.3  # a restart runs this fraction of K (at least 1 iteration) ...
+    restart_seed: float = 0.5  # ... and this fraction of its pack starts around the best path so far
     lookup: str = "cell"  # path cost clearance: "cell" (nearest cell) or "table" (bilinear, half-cell table)
 
     @property
@@ -92,6 +93,19 @@ def initial_pack(start, goal, n: int, waypoints: int, lower, upper, rng: np.rand
     pts = s + f[None, :, None] * d + bow[..., None] * normal
     pts = pts + rng.uniform(-jitter_frac, jitter_frac, size=pts.shape) * dist
     return np.clip(pts.reshape(n, -1), lower, upper)
+
+
+def seeded_pack(init: np.ndarray, x_best: np.ndarray, frac: float, lower, upper, rng: np.random.Generator,
+                jitter_m: float) -> np.ndarray:
+    """A restart's pack: the first round(frac N) rows of `init` replaced by the best decision vector
+    so far (row 0 exactly, the others jittered uniformly by +-jitter_m per coordinate). A run that
+    ends infeasible has mostly converged onto a path that grazes an obstacle: its neighbourhood
+    holds feasible paths of about the same length, which a fresh pack would have to find again."""
+    k = min(len(init), max(1, round(frac * len(init))))
+    out = init.copy()
+    out[:k] = x_best + rng.uniform(-jitter_m, jitter_m, size=(k, init.shape[1]))
+    out[0] = x_best
+    return np.clip(out, lower, upper)
 
 
 def reference_points(start, goal, waypoints: int) -> np.ndarray:
@@ -188,6 +202,9 @@ def create_plan(grid: Grid | None, start, goal, planner: str = "gsgwo", seed: in
         init = initial_pack(start, goal, config.population, config.waypoints, lower_xy, upper_xy, rng,
                             config.bow_frac, config.jitter_frac)
         init = np.clip(cost.to_decision(init.reshape(config.population, -1, 2)), lower, upper)
+        if best is not None and config.restart_seed > 0:
+            init = seeded_pack(init, best.x, config.restart_seed, lower, upper, rng,
+                               config.jitter_frac * math.dist(start, goal))
         iterations = config.iterations if attempt == 0 else max(1, round(config.restart_iterations * config.iterations))
         res = optimizers.optimize(PLANNERS[planner], cost, lower, upper, config.population, iterations, rng, init)
         evaluations += res.evaluations

@@ -6,7 +6,7 @@ import pytest
 
 from services.mapgrid import Grid
 from services.mapserver.raster import rasterize
-from services.planner.core import PlannerConfig, create_plan, get_planner, initial_pack
+from services.planner.core import PlannerConfig, create_plan, get_planner, initial_pack, seeded_pack
 from services.planner.pathcost import PathCost, clearance_field
 from services.planner.shortest import scenario_shortest_path, shortest_path
 
@@ -137,3 +137,15 @@ def test_no_feasible_path_after_restarts(scenario_factory):
     for r in failed:
         assert r.reason == "no_feasible_path" and r.runs == 2 and r.waypoints.shape == (3, 2)
         assert r.fitness > r.length_m  # the penalty is in the fitness
+
+
+def test_restart_pack_is_seeded_around_the_best_path():
+    rng = np.random.default_rng(0)
+    init = np.zeros((10, 4))
+    best = np.array([1.0, 2.0, 3.0, 4.0])
+    out = seeded_pack(init, best, 0.5, np.full(4, -5.0), np.full(4, 3.5), rng, jitter_m=0.1)
+    assert np.array_equal(out[0], [1.0, 2.0, 3.0, 3.5])  # the best itself, clipped to the box
+    assert np.all(np.abs(out[1:5, :3] - best[:3]) <= 0.1) and np.all(out[1:5, 3] == 3.5)  # jittered, clipped
+    assert not np.array_equal(out[1], out[2])
+    assert np.all(out[5:] == 0.0)  # the rest of the fresh pack is kept
+    assert out.shape == init.shape and not np.shares_memory(out, init)
