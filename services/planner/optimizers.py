@@ -98,7 +98,8 @@ def gwo_move(X: np.ndarray, leaders: np.ndarray, a: float, rng: np.random.Genera
     C = 2.0 * r2
     L = leaders[:, None, :]
     D = np.abs(C * L - X[None])
-    return np.mean(L - A * D, axis=0)
+    X3 = L - A * D
+    return (X3[0] + X3[1] + X3[2]) / 3.0  # = np.mean(X3, axis=0), without its overhead
 
 
 # --- GSGWO improvement 2: adaptive crossover and mutation -----------------------------------
@@ -115,8 +116,9 @@ def adaptive_probability(goodness: np.ndarray, g_avg: float, g_max: float, p_hi:
     g = np.asarray(goodness, dtype=float)
     span = g_max - g_avg
     ratio = (g - g_avg) / span if span > 0 else np.zeros_like(g)
-    p = 0.5 * (p_hi + p_lo) * np.cos(0.5 * np.pi * np.clip(ratio, 0.0, 1.0))
-    return np.where(g >= g_avg, np.clip(p, p_lo, p_hi), p_hi)
+    # np.minimum(np.maximum(.)) is np.clip without its per-call overhead (this runs twice an iteration)
+    p = 0.5 * (p_hi + p_lo) * np.cos(0.5 * np.pi * np.minimum(np.maximum(ratio, 0.0), 1.0))
+    return np.where(g >= g_avg, np.minimum(np.maximum(p, p_lo), p_hi), p_hi)
 
 
 def _draw_operators(X: np.ndarray, costs: np.ndarray, lower: np.ndarray, upper: np.ndarray,
@@ -256,7 +258,7 @@ def gwo_family(cost: BatchCost, lower, upper, n: int, iterations: int, rng: np.r
             a = linear_factor(k, iterations, cfg.a2)
         scale = a / cfg.a2 if cfg.a2 else 1.0
         if cfg.crossover_mutation and cfg.offspring.startswith("inplace"):
-            moved = np.clip(gwo_move(X, leaders, a, rng), lower, upper)
+            moved = np.minimum(np.maximum(gwo_move(X, leaders, a, rng), lower), upper)
             moved = crossover_mutation_inplace(moved, f, lower, upper, rng, cfg, scale, leaders[0])
             fm = np.asarray(cost(moved), dtype=float)
             evaluations += len(moved)
@@ -270,14 +272,14 @@ def gwo_family(cost: BatchCost, lower, upper, n: int, iterations: int, rng: np.r
             # offspring of the pack as it entered this iteration (its costs are known), evaluated in
             # the same call as the moved pack: one cost call per iteration, the same count
             kids = crossover_mutation(X, f, lower, upper, rng, cfg, scale)
-            X = np.clip(gwo_move(X, leaders, a, rng), lower, upper)
+            X = np.minimum(np.maximum(gwo_move(X, leaders, a, rng), lower), upper)
             both = np.concatenate([X, kids]) if len(kids) else X
             fb = np.asarray(cost(both), dtype=float)
             evaluations += len(both)
             keep = np.argsort(fb, kind="stable")[:n]
             X, f = both[keep], fb[keep]
         else:
-            X = np.clip(gwo_move(X, leaders, a, rng), lower, upper)
+            X = np.minimum(np.maximum(gwo_move(X, leaders, a, rng), lower), upper)
             f = np.asarray(cost(X), dtype=float)
             evaluations += len(X)
             if cfg.crossover_mutation:

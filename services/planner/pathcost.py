@@ -175,10 +175,13 @@ class PathCost:
         mid = X.reshape(n, -1, 2)
         if self.frame is not None:
             mid = mid @ self.frame
+        out = np.empty((n, mid.shape[1] + 2, 2))
+        out[:, 0], out[:, -1] = self.start, self.goal
         if self.offset is not None:
-            mid = mid + self.offset.reshape(-1, 2)
-        ends = np.broadcast_to(self.start, (n, 1, 2)), np.broadcast_to(self.goal, (n, 1, 2))
-        return np.concatenate([ends[0], mid, ends[1]], axis=1)
+            np.add(mid, self.offset.reshape(-1, 2), out=out[:, 1:-1])
+        else:
+            out[:, 1:-1] = mid
+        return out
 
     def to_decision(self, P: np.ndarray) -> np.ndarray:
         """The inverse of `points` on the intermediate waypoints: (N, W, 2) world points -> (N, 2W)."""
