@@ -2,9 +2,12 @@
 
 The clearance field is computed once per map and cached, so it is timed apart ("map prepare"),
 as the planner service pays it once per `map` message, not per plan. Target: a plan < 100 ms.
+Each row's note gives the restarts among its seeds and the 1-minute load average after it: on a
+shared machine the times scale with the load, so compare rows measured side by side.
 """
 from __future__ import annotations
 
+import os
 import time
 
 from services.bench.report import percentiles
@@ -28,13 +31,14 @@ def measure(quick: bool) -> list[dict]:
     samples = 5 if quick else 40
     start, goal = scenario.robot.start, scenario.robot.goal
     for planner in ("gsgwo", "gsgwo-paper", "gwo", "pso"):
-        times = []
+        times, restarts = [], 0
         for seed in range(samples):
             t = time.perf_counter()
-            create_plan(grid, start, goal, planner, seed, config)
+            result = create_plan(grid, start, goal, planner, seed, config)
             times.append(time.perf_counter() - t)
+            restarts += result.runs > 1
         p = percentiles(times, scale=1e3)
         rows.append({"metric": f"plan {planner} W5 N20 K100", "median": round(p["median"], 2),
                      "p99": round(p["p99"], 2), "unit": "ms", "target": "< 100 ms" if planner.startswith("gsgwo") else "",
-                     "note": f"{samples} seeds; p99 includes restarts when the first run ends infeasible"})
+                     "note": f"{samples} seeds, {restarts} with a restart (in p99); load {os.getloadavg()[0]:.2f}"})
     return rows
