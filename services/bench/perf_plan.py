@@ -2,8 +2,9 @@
 
 The clearance field is computed once per map and cached, so it is timed apart ("map prepare"),
 as the planner service pays it once per `map` message, not per plan. Target: a plan < 100 ms.
-Each row's note gives the restarts among its seeds and the 1-minute load average after it: on a
-shared machine the times scale with the load, so compare rows measured side by side.
+Each row's note gives the restarts among its seeds, the process CPU time per plan (less sensitive
+than wall time to other jobs on a shared machine) and the 1-minute load average after the row:
+wall times scale with the load, so compare rows measured side by side.
 """
 from __future__ import annotations
 
@@ -31,14 +32,16 @@ def measure(quick: bool) -> list[dict]:
     samples = 5 if quick else 40
     start, goal = scenario.robot.start, scenario.robot.goal
     for planner in ("gsgwo", "gsgwo-paper", "gwo", "pso"):
-        times, restarts = [], 0
+        times, cpu, restarts = [], [], 0
         for seed in range(samples):
-            t = time.perf_counter()
+            t, c = time.perf_counter(), time.process_time()
             result = create_plan(grid, start, goal, planner, seed, config)
             times.append(time.perf_counter() - t)
+            cpu.append(time.process_time() - c)
             restarts += result.runs > 1
-        p = percentiles(times, scale=1e3)
+        p, pc = percentiles(times, scale=1e3), percentiles(cpu, scale=1e3)
         rows.append({"metric": f"plan {planner} W5 N20 K100", "median": round(p["median"], 2),
                      "p99": round(p["p99"], 2), "unit": "ms", "target": "< 100 ms" if planner.startswith("gsgwo") else "",
-                     "note": f"{samples} seeds, {restarts} with a restart (in p99); load {os.getloadavg()[0]:.2f}"})
+                     "note": f"{samples} seeds, {restarts} with a restart (in p99); CPU time median "
+                             f"{pc['median']:.1f} p99 {pc['p99']:.1f} ms; load {os.getloadavg()[0]:.2f}"})
     return rows
