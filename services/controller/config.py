@@ -9,6 +9,7 @@ import math
 from dataclasses import dataclass, field, fields
 
 from services.errors import InputError
+from services.controller.tracking import TrackerConfig
 from sim2d.model import RobotLimits
 
 
@@ -65,15 +66,25 @@ class ControllerConfig:
     adaptive_speed: bool = True  # ξ of (29); off: fixed speed_weight
     path_offset: bool = True  # Mis of (30)-(32); off: φ = 0
 
+    # moving obstacles (ours, beyond the paper; tracking.py): track lidar clusters and predict them
+    # along the rollouts at constant velocity. None: on for idwa, off for dwa (the Sec. 4 baseline).
+    predict_motion: bool | None = None
+    stop_wait_s: float = 1.0  # a braking path must stay clear of the predicted tracks this long after the halt
+    tracking: TrackerConfig = field(default_factory=TrackerConfig)
+
     def __post_init__(self):
         for f in fields(self):
             value = getattr(self, f.name)
-            if f.name in ("limits", "adaptive_speed", "path_offset"):
+            if f.name in ("limits", "adaptive_speed", "path_offset", "predict_motion", "tracking"):
                 continue
             if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
                 raise InputError(f"must be a finite number, got {value!r}", field=f.name)
             if value < 0:
                 raise InputError(f"must not be negative, got {value}", field=f.name)
+        if self.predict_motion is not None and not isinstance(self.predict_motion, bool):
+            raise InputError("must be true, false or None (the controller's default)", field="predict_motion")
+        if not isinstance(self.tracking, TrackerConfig):
+            raise InputError("must be a TrackerConfig", field="tracking")
         for name in ("control_period_s", "horizon_s", "grid_resolution_m", "path_resample_m",
                      "robot_radius_m", "clearance_cap_m"):
             if getattr(self, name) <= 0:

@@ -19,7 +19,7 @@ from typing import Sequence
 import numpy as np
 
 from services.controller import critics as cr
-from services.controller import density, window
+from services.controller import density, tracking, window
 from services.controller.config import ControllerConfig
 from services.controller.fusion import GlobalPath, LocalGoals, goal_reached
 from services.controller.recovery import ProgressMonitor, RotateRecovery, free_side
@@ -89,16 +89,19 @@ class Output:
     local_goal: tuple[float, float] | None = None
     xi: float | None = None  # this step's adaptive speed weight (idwa)
     candidates: cr.Candidates | None = None  # every candidate and its per-critic scores, for debugging
+    moving: list[tracking.MovingObstacle] = field(default_factory=list)  # tracks predicted this step
 
 
 class Controller:
     """A DWA-family controller: a set of critics and whether it follows a global path."""
 
-    def __init__(self, name: str, config: ControllerConfig, critics: list[cr.Critic], follows_path: bool):
+    def __init__(self, name: str, config: ControllerConfig, critics: list[cr.Critic], follows_path: bool,
+                 predict_motion: bool = False):
         self.name = name
         self.config = config
         self.critics = critics
         self.follows_path = follows_path
+        self.tracker = tracking.Tracker(config.tracking) if predict_motion else None
         self.progress = ProgressMonitor(config.stuck_window_s, config.stuck_progress_m)
         self.recovery = RotateRecovery(config.limits, config.control_period_s,
                                        config.recovery_turn_rad, config.recovery_timeout_s)
@@ -113,6 +116,8 @@ class Controller:
         self._stuck = False
         self.progress.reset()
         self.recovery.active = False
+        if self.tracker is not None:
+            self.tracker.reset()
 
     # -- one step ---------------------------------------------------------------------------
 
@@ -152,17 +157,43 @@ class Controller:
 
         ret = density.returns_from_scan(inp.scan.ranges, inp.scan.angle_min, inp.scan.angle_increment,
                                         inp.scan.range_min, inp.scan.range_max)
+        # Moving obstacles (ours): their returns leave the static field, and a disc per track is
+        # predicted at center + v·τ for each rollout time τ instead.
+        static, moving = ret.points, []
+        if self.tracker is not None:
+            seen = self.tracker.update(inp.scan.stamp_s, inp.pose, ret)
+            static, moving = ret.points[~seen.moving_mask], seen.moving
         reach_m = cfg.clearance_cap_m + cfg.robot_radius_m
         # exact enough where contact is decided
         refine_m = cfg.robot_radius_m + max(cfg.safety_margin_m, cfg.contact_margin_m) + 3.0 * cfg.grid_resolution_m
-        clearance = window.point_clearance(local[..., :2], ret.points, reach_m, cfg.grid_resolution_m,
+        clearance = window.point_clearance(local[..., :2], static, reach_m, cfg.grid_resolution_m,
                                            refine_m) - cfg.robot_radius_m
-        free, contact = window.free_length(clearance, v, dt, cfg.contact_margin_m, with_index=True)
         # (24) with Dis the free arc less one period's travel (the command holds for Δt before
         # braking could start), and no contact sooner than contact_time_s at the pair's speed: a
         # contact late in the horizon (a wall behind the goal) does not rule a pair out, one within
         # reach of a moving obstacle's next seconds does.
-        ok = window.admissible(v, w, free - np.abs(v) * dt, lim) & (free >= np.abs(v) * cfg.contact_time_s)
+        def admissible(clr):
+            free, contact = window.free_length(clr, v, dt, cfg.contact_margin_m, with_index=True)
+            return window.admissible(v, w, free - np.abs(v) * dt, lim) & (free >= np.abs(v) * cfg.contact_time_s), contact
+
+        ok, contact = admissible(clearance)
+        evade = None
+        if moving:
+            tau = dt * np.arange(local.shape[1])
+            clearance = np.minimum(clearance, tracking.predicted_clearance(local[..., :2], tau, moving, inp.pose,
+                                                                           reach_m) - cfg.robot_radius_m)
+            ok_static = ok
+            ok, contact = admissible(clearance)
+            # (24) against things that move: held one period, then braked to a halt along its arc
+            # (and waiting there a while), the candidate must not be run into by a predicted track.
+            bc = tracking.braking_clearance(local, v, dt, lim.max_decel_mps2, cfg.stop_wait_s, moving, inp.pose,
+                                            refine_m)  # only contacts matter here
+            bc -= cfg.robot_radius_m
+            hit = (bc[:, 1:] <= cfg.contact_margin_m) & (bc[:, 1:] < bc[:, :1] - 1e-9)
+            ok &= ~hit.any(axis=1)
+            if ok_static.any() and not ok.any():
+                # every pair free of static obstacles is (or may be) run into: the one keeping furthest off
+                evade = np.where(ok_static, np.minimum(bc.min(axis=1), clearance.min(axis=1)), -np.inf)
 
         xi = None
         if any(isinstance(c, cr.AdaptiveSpeedCritic) for c in self.critics):
@@ -175,11 +206,17 @@ class Controller:
                          next_target=None if final else np.asarray(next_target, dtype=float),
                          v_max_mps=lim.max_speed_mps, path=self._path, xi=1.0 if xi is None else xi)
 
+        if evade is not None:  # no stop is safe from a moving track: the candidate that keeps furthest off
+            best = int(np.argmax(evade))
+            return Output(inp.stamp_s, Status.NO_ADMISSIBLE, float(v[best]), float(w[best]), cand.poses[best],
+                          reason=f"every braking path of {v.size} candidates is run into by a moving obstacle: "
+                                 f"evading, {float(evade[best]):.2f} m least predicted clearance",
+                          local_goal=tuple(map(float, target)), xi=xi, candidates=cand, moving=moving)
         if not ok.any():  # brake along the current arc: the one found free at the last step
             out = self._brake(inp, Status.NO_ADMISSIBLE,
                               f"none of {v.size} candidates is admissible (contact within "
                               f"{cfg.horizon_s} s or braking limit (24))", keep_curvature=True)
-            out.candidates, out.xi, out.local_goal = cand, xi, tuple(map(float, target))
+            out.candidates, out.xi, out.local_goal, out.moving = cand, xi, tuple(map(float, target)), moving
             return out
 
         total = np.zeros(v.size)
@@ -198,7 +235,7 @@ class Controller:
                                  float(cand.scores[n][best])) for n in raws}
         return Output(inp.stamp_s, Status.OK, float(v[best]), float(w[best]), cand.poses[best],
                       reason=f"best of {int(ok.sum())} admissible / {v.size} candidates", critics=scores,
-                      local_goal=tuple(map(float, target)), xi=xi, candidates=cand)
+                      local_goal=tuple(map(float, target)), xi=xi, candidates=cand, moving=moving)
 
     # -- helpers ----------------------------------------------------------------------------
 
@@ -302,11 +339,12 @@ def make_controller(name: str, config: ControllerConfig | None = None) -> Contro
     clearance = cr.ClearanceCritic(cfg.clearance_weight, resolution=cfg.clearance_cap_m, cap_m=cfg.clearance_cap_m)
     if name == "dwa":
         return Controller(name, cfg, [heading, clearance, cr.SpeedCritic(cfg.speed_weight, resolution=0.05)],
-                          follows_path=False)
+                          follows_path=False, predict_motion=bool(cfg.predict_motion))
     if name == "idwa":
         speed_cls = cr.AdaptiveSpeedCritic if cfg.adaptive_speed else cr.SpeedCritic
         critics = [heading, clearance, speed_cls(cfg.speed_weight, resolution=0.05)]
         if cfg.path_offset:
             critics.append(cr.PathOffsetCritic(cfg.path_weight, resolution=0.5))  # m
-        return Controller(name, cfg, critics, follows_path=True)
+        return Controller(name, cfg, critics, follows_path=True,
+                          predict_motion=cfg.predict_motion is None or cfg.predict_motion)
     raise ValueError(f"unknown controller {name!r}; choose one of {', '.join(CONTROLLERS)}")

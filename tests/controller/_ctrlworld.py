@@ -16,9 +16,16 @@ RANGE_MIN, RANGE_MAX = 0.05, 8.0
 
 
 class World:
-    def __init__(self, discs=(), walls=()):
+    def __init__(self, discs=(), walls=(), movers=()):
         self.discs = [tuple(map(float, d)) for d in discs]  # (cx, cy, r)
         self.walls = [(np.asarray(a, float), np.asarray(b, float)) for a, b in walls]
+        self.movers = [tuple(map(float, d)) for d in movers]  # (cx, cy, r, vx, vy) at t = 0, constant velocity
+
+    def at(self, t: float) -> "World":
+        """The world at time t: every mover a static disc where it is then."""
+        if not self.movers:
+            return self
+        return World(self.discs + [(cx + vx * t, cy + vy * t, r) for cx, cy, r, vx, vy in self.movers], self.walls)
 
     def ranges(self, pose) -> np.ndarray:
         x, y, th = pose
@@ -74,12 +81,12 @@ def step_base(pose, vel, cmd, lim: RobotLimits, dt: float):
 
 
 def simulate(ctrl, world: World, start, goal, path=None, seconds=20.0, vel=(0.0, 0.0)):
-    """Closed loop at the control period; returns (poses, outputs)."""
+    """Closed loop at the control period; returns (poses, outputs); pose k is at time k·dt (movers)."""
     lim, dt = ctrl.config.limits, ctrl.config.control_period_s
     pose, poses, outs = tuple(map(float, start)), [], []
     for k in range(int(round(seconds / dt))):
         t = k * dt
-        out = ctrl.step(Input(t, pose, vel, world.scan(pose, t), goal, path))
+        out = ctrl.step(Input(t, pose, vel, world.at(t).scan(pose, t), goal, path))
         poses.append(pose)
         outs.append(out)
         if out.status == "goal_reached":

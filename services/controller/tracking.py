@@ -1,0 +1,435 @@
+"""A lidar-only tracker of moving obstacles (ours, not the paper's: IDWA treats every return as static).
+
+    tracker = Tracker(TrackerConfig())
+    seen = tracker.update(stamp_s, pose, returns)     # pose (x, y, θ) from odometry, returns of density.py
+    seen.moving                                       # [MovingObstacle(center, radius, velocity, track_id)]
+    seen.moving_mask                                  # (P,) bool: the returns that belong to a moving track
+
+One update reads top to bottom: returns to the world frame, segmentation into clusters (a break
+where neighbouring returns are further apart than the beam spacing allows), one center per cluster
+(the centroid pushed away from the sensor by a share of the half-width, so that the center of a disc
+or a box face stays put while the viewpoint moves), nearest-center association with a gate, and a
+least-squares velocity over each track's recent centers. A track is moving only when, over several
+scans, its speed is above the threshold, its centers lie on a straight constant-speed line and its
+width is stable: the drift of a static object's visible side as the robot drives by is neither.
+
+Pure: no clock (time is the scan stamps), no ground truth, deterministic.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, fields
+
+import numpy as np
+
+from services.controller.density import Returns
+from services.errors import InputError
+
+
+@dataclass(frozen=True)
+class TrackerConfig:
+    join_m: float = 0.15  # neighbouring returns closer than this (or than join_beams spacings) are one cluster
+    join_beams: float = 2.5  # ... in beam spacings at their range (r·Δθ), for sparse far returns
+    min_points: int = 3  # fewer returns: noise, not tracked
+    max_width_m: float = 1.5  # wider clusters (walls, large obstacles) stay static
+    center_push: float = 0.7  # center = centroid + this · half-width away from the sensor
+    gate_m: float = 0.35  # a cluster further than this from a track's predicted center is not that track
+    width_jump_m: float = 0.3  # a width change beyond this is another object (or a merge): new track
+    history: int = 15  # centers kept per track for the velocity fit (1.5 s at 10 Hz)
+    min_scans: int = 5  # scans in the fit before a track may be called moving
+    min_speed_mps: float = 0.15  # slower tracks are static
+    max_speed_mps: float = 2.0  # faster: an association error, not an obstacle
+    max_residual_m: float = 0.05  # RMS off the fitted constant-velocity line, above: not consistent
+    max_width_spread_m: float = 0.3  # width range over the history, above: the visible side is changing
+    confirm_scans: int = 3  # consecutive consistent fits before moving; as many slow ones to drop it
+    coast_scans: int = 10  # inconsistent fits a moving track keeps its last velocity through
+    free_lag_s: float = 0.5  # the scan this long ago says which space was free
+    free_margin_m: float = 0.1  # a return this much short of that scan's beam takes space seen free
+    free_points: int = 2  # ... at least this many inner returns of a cluster
+    free_fraction: float = 0.1  # ... and this share of them
+    free_scans: int = 2  # of the last min_scans scans, before a track may be called moving
+    occlusion_m: float = 0.1  # a neighbouring beam this much nearer hides part of a cluster
+    lost_after_s: float = 0.5  # a track unseen this long is forgotten
+    radius_pad_m: float = 0.05  # added to the predicted disc's radius (centre and velocity error)
+
+    def __post_init__(self):
+        for f in fields(self):
+            value = getattr(self, f.name)
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+                raise InputError(f"must be a finite number, got {value!r}", field=f"tracking.{f.name}")
+            if value < 0:
+                raise InputError(f"must not be negative, got {value}", field=f"tracking.{f.name}")
+        for name in ("min_points", "history", "min_scans", "confirm_scans", "coast_scans", "free_points", "free_scans"):
+            if int(getattr(self, name)) != getattr(self, name) or getattr(self, name) < 1:
+                raise InputError("must be an integer >= 1", field=f"tracking.{name}")
+        if self.min_scans > self.history:
+            raise InputError("must not exceed history", field="tracking.min_scans")
+
+
+@dataclass(frozen=True)
+class MovingObstacle:
+    center: tuple[float, float]  # m, world (odom) frame, at the scan's stamp
+    radius_m: float  # a disc round the visible returns, padded
+    velocity: tuple[float, float]  # m/s, world frame
+    track_id: int
+
+
+@dataclass
+class Observation:
+    moving: list[MovingObstacle]
+    moving_mask: np.ndarray  # (P,) bool over the returns passed in
+    clusters: int  # tracked-size clusters in this scan
+
+
+@dataclass
+class _Track:
+    track_id: int
+    t: list[float] = field(default_factory=list)
+    c: list[tuple[float, float]] = field(default_factory=list)
+    width: list[float] = field(default_factory=list)
+    radius_m: float = 0.0
+    velocity: np.ndarray = field(default_factory=lambda: np.zeros(2))
+    good: int = 0  # consecutive consistent fits (positive) / failed ones while moving
+    bad: int = 0
+    coast: int = 0  # consecutive inconsistent fits while moving
+    swept: list[bool] = field(default_factory=list)  # per kept scan: it took space seen free before
+    moving: bool = False
+    rms_m: float = 0.0  # of the last fit
+
+    def predicted(self, t: float) -> np.ndarray:
+        return np.asarray(self.c[-1]) + self.velocity * (t - self.t[-1])
+
+
+class Tracker:
+    def __init__(self, config: TrackerConfig | None = None):
+        self.config = config or TrackerConfig()
+        self.reset()
+
+    def reset(self) -> None:
+        self._tracks: list[_Track] = []
+        self._past: list = []  # recent scans: (stamp, points, world bearings, sensor xy, ranges)
+        self._next_id = 0
+        self._last_t: float | None = None
+
+    def update(self, stamp_s: float, pose, ret: Returns) -> Observation:
+        cfg = self.config
+        if self._last_t is not None and stamp_s < self._last_t:
+            self.reset()  # time went back: a new run or a replay restarted
+        if self._last_t is not None and stamp_s == self._last_t:
+            return self._observe_again(pose, ret)
+        self._last_t = stamp_s
+        seg = segment(ret, cfg.join_m, cfg.join_beams)
+        xy = world_points(ret, pose)
+        centers, widths, radii, members, hidden = cluster_shapes(xy, ret.ranges, ret.bearings, seg,
+                                                                 np.asarray(pose[:2], float), cfg)
+        swept = self._swept(stamp_s, xy, members, centers.shape[0])
+        self._past.append((stamp_s, xy, ret.bearings + pose[2], np.asarray(pose[:2], float), ret.ranges))
+        while len(self._past) > 2 and self._past[1][0] <= stamp_s - cfg.free_lag_s:
+            self._past.pop(0)
+        self._associate(stamp_s, centers, widths, radii, hidden, swept)
+        return self._observation(stamp_s, centers, members, xy.shape[0])
+
+    def _swept(self, t: float, xy: np.ndarray, members: np.ndarray, k: int) -> np.ndarray:
+        """Per cluster (K,): whether some of its returns lie where a beam of the
+        scan free_lag_s ago passed through to something further: space seen free then is taken now.
+        A static object, however the viewpoint moved, is only ever seen where it was, or hidden."""
+        cfg = self.config
+        out = np.zeros(k, dtype=bool)
+        old = [p for p in self._past if p[0] <= t - cfg.free_lag_s]
+        if not old or k == 0:
+            return out
+        _, _, ob, opos, orng = old[-1]
+        if ob.size < 2:
+            return out
+        inc = float(np.diff(ob).min())
+        idx = np.flatnonzero(members >= 0)
+        if idx.size == 0:
+            return out
+        dx, dy = xy[idx, 0] - opos[0], xy[idx, 1] - opos[1]
+        dist = np.hypot(dx, dy)
+        # the old beam nearest each point's bearing from the old pose (bearings unwrapped from ob[0])
+        b = ob[0] + np.mod(np.arctan2(dy, dx) - ob[0], 2.0 * np.pi)
+        j = np.clip(np.searchsorted(ob, b), 1, ob.size - 1)
+        j = np.where(np.abs(ob[j - 1] - b) < np.abs(ob[j] - b), j - 1, j)
+        # that beam and its neighbours all passed it (one missing: it went on to its range limit);
+        # the neighbours keep a static surface's grazing edge from reading as seen through
+        beyond = np.full(idx.size, np.inf)
+        for jj in (j - 1, j, j + 1):
+            jj = np.clip(jj, 0, ob.size - 1)
+            beyond = np.minimum(beyond, np.where(np.abs(ob[jj] - b) <= 1.6 * inc, orng[jj], np.inf))
+        # a missing return says "free up to the range limit" (the old scan's longest return stands for it)
+        seen = (beyond > dist + cfg.free_margin_m) & (dist + cfg.free_margin_m < orng.max())
+        hits = np.bincount(members[idx], seen.astype(float), k)
+        total = np.bincount(members[idx], None, k)
+        return (hits >= cfg.free_points) & (hits >= cfg.free_fraction * np.maximum(total, 1))
+
+    # -- steps ----------------------------------------------------------------------------
+
+    def _associate(self, t: float, centers: np.ndarray, widths: np.ndarray, radii: np.ndarray,
+                   hidden: np.ndarray, swept: np.ndarray) -> None:
+        cfg = self.config
+        self._tracks = [k for k in self._tracks if t - k.t[-1] <= cfg.lost_after_s]
+        self._match = np.full(centers.shape[0], -1)
+        if self._tracks and centers.shape[0]:
+            pred = np.array([k.predicted(t) for k in self._tracks])
+            d = np.hypot(pred[:, None, 0] - centers[None, :, 0], pred[:, None, 1] - centers[None, :, 1])
+            wk = np.array([k.width[-1] for k in self._tracks])
+            d[(d > cfg.gate_m) | (np.abs(wk[:, None] - widths[None, :]) > cfg.width_jump_m)] = np.inf
+            # greedy nearest pairs first: deterministic, one cluster per track
+            for flat in np.argsort(d, axis=None, kind="stable"):
+                i, j = divmod(int(flat), d.shape[1])
+                if not np.isfinite(d[i, j]):
+                    break
+                if self._match[j] >= 0 or any(self._match == i):
+                    continue
+                self._match[j] = i
+        tracks = list(self._tracks)
+        for j in range(centers.shape[0]):
+            if self._match[j] < 0:
+                tracks.append(_Track(self._next_id))
+                self._match[j] = len(tracks) - 1
+                self._next_id += 1
+            k = tracks[self._match[j]]
+            # Partly hidden and narrower than it was seen: its center is not its own. A moving track
+            # coasts, a static one skips the scan. As wide as before: its visible side is all there.
+            if hidden[j] and k.t and widths[j] < max(k.width) - cfg.width_jump_m / 3:
+                if k.moving:
+                    k.c.append(tuple(map(float, k.predicted(t))))
+                    k.t.append(t)
+                    k.width.append(k.width[-1])
+                    del k.t[:-cfg.history], k.c[:-cfg.history], k.width[:-cfg.history]
+                    k.coast += 1
+                    k.moving = k.coast <= cfg.coast_scans
+                    continue
+                continue  # a static track skips it: its unhidden centers are the ones to fit
+            k.t.append(t)
+            k.c.append((float(centers[j, 0]), float(centers[j, 1])))
+            k.width.append(float(widths[j]))
+            k.radius_m = float(radii[j]) + cfg.radius_pad_m
+            k.swept = (k.swept + [bool(swept[j])])[-cfg.history:]
+            del k.t[:-cfg.history], k.c[:-cfg.history], k.width[:-cfg.history]
+            self._judge(k)
+        self._tracks = tracks
+
+    def _judge(self, k: _Track) -> None:
+        """Fit a constant velocity to the track's centers (all kept, else the last min_scans: a turn
+        or a reversal); moving after confirm_scans consistent fits above the speed threshold.
+
+        A moving track whose fit goes inconsistent (its visible side changing as the robot passes
+        close) keeps its last consistent velocity for up to coast_scans; a consistent fit below
+        the threshold (it stopped) ends it after confirm_scans."""
+        cfg = self.config
+        swept = sum(k.swept[-cfg.min_scans:]) >= cfg.free_scans  # it takes space seen free before
+        if not (swept or k.moving):
+            k.good = 0
+            return  # nothing to decide: it can only become moving after taking space seen free
+        fit = self._fit(k, len(k.t))
+        if fit is None or not fit[2]:
+            short = self._fit(k, cfg.min_scans)
+            if short is not None and short[2]:
+                fit = short
+                del k.t[:-cfg.min_scans], k.c[:-cfg.min_scans], k.width[:-cfg.min_scans]
+        if fit is None:
+            return
+        vel, rms, steady = fit
+        k.rms_m = rms
+        speed = float(np.hypot(*vel))
+        if steady and cfg.min_speed_mps < speed < cfg.max_speed_mps:
+            k.velocity = vel
+            k.good, k.bad, k.coast = k.good + 1, 0, 0
+            k.moving = k.moving or k.good >= cfg.confirm_scans
+        elif steady and speed <= cfg.min_speed_mps:
+            k.good, k.bad = 0, k.bad + 1
+            if not k.moving or k.bad >= cfg.confirm_scans:
+                k.moving, k.velocity = False, vel
+        else:
+            k.good, k.coast = 0, k.coast + 1
+            if not k.moving or k.coast > cfg.coast_scans:
+                k.moving, k.velocity = False, vel
+
+    def _fit(self, k: _Track, n: int):
+        """(velocity (2,), RMS off the line, steady: enough scans, small RMS, stable width) or None.
+        Least squares over at most `history` points: plain floats are quicker than numpy here."""
+        cfg = self.config
+        if len(k.t) < max(n, 2):
+            return None
+        ts, cs = k.t[-n:], k.c[-n:]
+        tm = sum(ts) / n
+        xm = sum(c[0] for c in cs) / n
+        ym = sum(c[1] for c in cs) / n
+        var = sum((t - tm) ** 2 for t in ts)
+        if var <= 0:
+            return None
+        vx = sum((t - tm) * (c[0] - xm) for t, c in zip(ts, cs)) / var
+        vy = sum((t - tm) * (c[1] - ym) for t, c in zip(ts, cs)) / var
+        sq = sum((c[0] - xm - (t - tm) * vx) ** 2 + (c[1] - ym - (t - tm) * vy) ** 2 for t, c in zip(ts, cs))
+        rms = math.sqrt(sq / n)
+        w = k.width[-n:]
+        steady = n >= cfg.min_scans and rms <= cfg.max_residual_m and max(w) - min(w) <= cfg.max_width_spread_m
+        return np.array([vx, vy]), rms, steady
+
+    def _observation(self, t: float, centers: np.ndarray, members: np.ndarray, n_points: int) -> Observation:
+        moving, mask = [], np.zeros(n_points, dtype=bool)
+        for j in range(centers.shape[0]):
+            k = self._tracks[self._match[j]]
+            if k.moving:
+                c = k.c[-1]
+                moving.append(MovingObstacle(c, k.radius_m, (float(k.velocity[0]), float(k.velocity[1])), k.track_id))
+                mask |= members == j
+        self._last_obs = Observation(moving, mask, int(centers.shape[0]))
+        return self._last_obs
+
+    def _observe_again(self, pose, ret: Returns) -> Observation:
+        """The same stamp twice (a held step, a benchmark): no new evidence, the last answer."""
+        obs = self._last_obs
+        if obs.moving_mask.shape[0] != ret.ranges.shape[0]:
+            return Observation([], np.zeros(ret.ranges.shape[0], dtype=bool), 0)
+        return obs
+
+
+def world_points(ret: Returns, pose) -> np.ndarray:
+    """The returns (P, 2) in the world frame of the pose (x, y, θ)."""
+    x, y, th = pose
+    a = ret.bearings + th
+    return np.column_stack((x + ret.ranges * np.cos(a), y + ret.ranges * np.sin(a)))
+
+
+def segment(ret: Returns, join_m: float, join_beams: float) -> np.ndarray:
+    """Cluster label (P,) per return: neighbours in beam order within max(join_m, join_beams·r·Δθ)
+    (a range jump or a Euclidean gap breaks a cluster); across ±π for a full-turn scan."""
+    n = ret.ranges.shape[0]
+    if n == 0:
+        return np.zeros(0, dtype=int)
+    r, b = ret.ranges, ret.bearings
+    if ret.circular:
+        r2, b2 = np.append(r, r[0]), np.append(b, b[0] + 2.0 * np.pi)
+    else:
+        r2, b2 = r, b
+    db = np.diff(b2)
+    inc = float(db.min()) if db.size else 0.0  # the beam spacing (missing beams only widen gaps)
+    gap = np.sqrt(np.maximum(r2[:-1] ** 2 + r2[1:] ** 2 - 2.0 * r2[:-1] * r2[1:] * np.cos(db), 0.0))
+    limit = np.maximum(join_m, join_beams * np.minimum(r2[:-1], r2[1:]) * inc)
+    # missing beams between two returns (no return: open space there) break a cluster too
+    brk = (gap > limit) | (db > 1.5 * inc)
+    labels = np.concatenate(([0], np.cumsum(brk[:n - 1])))
+    if ret.circular and labels[-1] > 0 and not brk[-1]:
+        labels[labels == labels[-1]] = 0  # the cluster across ±π is one object
+    return labels
+
+
+def cluster_shapes(xy: np.ndarray, ranges: np.ndarray, bearings: np.ndarray, labels: np.ndarray,
+                   sensor: np.ndarray, cfg: TrackerConfig):
+    """Per trackable cluster (few points excluded, wide ones excluded): center (K, 2), width (K,),
+    radius (K,) round its returns from the center, a member index (P,) (-1: not trackable) and
+    whether it is partly hidden (K,)."""
+    if labels.size == 0:
+        return np.zeros((0, 2)), np.zeros(0), np.zeros(0), np.full(0, -1), np.zeros(0, dtype=bool)
+    nl = int(labels.max()) + 1
+    count = np.bincount(labels, minlength=nl)
+    cx = np.bincount(labels, xy[:, 0], nl) / np.maximum(count, 1)
+    cy = np.bincount(labels, xy[:, 1], nl) / np.maximum(count, 1)
+    # width: the spread across the line of sight through the centroid (the silhouette the sensor sees)
+    lx, ly = cx - sensor[0], cy - sensor[1]
+    ln = np.maximum(np.hypot(lx, ly), 1e-9)
+    across = (xy[:, 0] - cx[labels]) * (-ly / ln)[labels] + (xy[:, 1] - cy[labels]) * (lx / ln)[labels]
+    hi, lo = np.full(nl, -np.inf), np.full(nl, np.inf)
+    np.maximum.at(hi, labels, across)
+    np.minimum.at(lo, labels, across)
+    width = hi - lo
+    half = 0.5 * width
+    keep = (count >= cfg.min_points) & (width <= cfg.max_width_m)
+    occluded = _occluded(ranges, bearings, labels, nl, cfg.occlusion_m)
+    ids = np.flatnonzero(keep)
+    ux, uy = cx[ids] - sensor[0], cy[ids] - sensor[1]
+    un = np.maximum(np.hypot(ux, uy), 1e-9)
+    push = cfg.center_push * half[ids]
+    centers = np.column_stack((cx[ids] + ux / un * push, cy[ids] + uy / un * push))
+    remap = np.full(nl, -1)
+    remap[ids] = np.arange(ids.size)
+    members = remap[labels]
+    ok = members >= 0
+    rad = np.zeros(ids.size)
+    np.maximum.at(rad, members[ok], np.hypot(xy[ok, 0] - centers[members[ok], 0], xy[ok, 1] - centers[members[ok], 1]))
+    return centers, width[ids], rad, members, occluded[ids]
+
+
+def _occluded(r: np.ndarray, b: np.ndarray, labels: np.ndarray, nl: int, margin_m: float) -> np.ndarray:
+    """Per cluster: a neighbouring beam just past one of its ends returns nearer (by margin_m), so
+    something in front hides part of it and its visible side, hence its center, is not its own."""
+    n = r.shape[0]
+    inc = float(np.diff(b).min()) if n > 1 else 0.0  # the beam spacing
+    nxt = np.roll(np.arange(n), -1)
+    db = np.mod(b[nxt] - b, 2.0 * np.pi)
+    edge = (labels[nxt] != labels) & (db <= 1.5 * inc)  # beam i ends a cluster, beam i + 1 starts the next
+    occ = np.zeros(nl, dtype=bool)
+    i = np.flatnonzero(edge & (r[nxt] < r - margin_m))  # the next cluster is in front of i's
+    occ[labels[i]] = True
+    j = np.flatnonzero(edge & (r < r[nxt] - margin_m))  # i's cluster is in front of the next
+    occ[labels[nxt[j]]] = True
+    return occ
+
+
+def predicted_clearance(query: np.ndarray, tau_s: np.ndarray, moving: list[MovingObstacle],
+                        pose, reach_m: float = math.inf) -> np.ndarray:
+    """Surface distance (N, T + 1) from robot-frame rollout points query (N, T + 1, 2) to the moving
+    obstacles predicted at each rollout time tau_s (T + 1,) at constant velocity: center + v·τ.
+    +inf without moving obstacles, and for a track that never comes within reach_m of the query's
+    box (it cannot matter). Candidates x steps at once, one track at a time (a trailing tracks axis
+    broadcasts several times slower)."""
+    out = np.full(query.shape[:-1], np.inf)
+    if not moving:
+        return out
+    x0, y0, th = pose
+    c, s = math.cos(th), math.sin(th)
+    qx, qy = query[..., 0], query[..., 1]
+    # each candidate's box, so that a track is only measured against the candidates it can reach
+    lo_x, hi_x = qx.min(axis=1) - reach_m, qx.max(axis=1) + reach_m
+    lo_y, hi_y = qy.min(axis=1) - reach_m, qy.max(axis=1) + reach_m
+    t_end = float(tau_s[-1])
+    for m in moving:
+        ex, ey = m.center[0] - x0, m.center[1] - y0
+        cx, cy = c * ex + s * ey, -s * ex + c * ey  # into the robot frame, where the rollouts are
+        vx, vy = c * m.velocity[0] + s * m.velocity[1], -s * m.velocity[0] + c * m.velocity[1]
+        r = m.radius_m
+        near = ((lo_x <= max(cx, cx + vx * t_end) + r) & (hi_x >= min(cx, cx + vx * t_end) - r)
+                & (lo_y <= max(cy, cy + vy * t_end) + r) & (hi_y >= min(cy, cy + vy * t_end) - r))
+        rows = np.flatnonzero(near)
+        if rows.size == 0:
+            continue
+        whole = rows.size == near.size
+        dx = (qx if whole else qx[rows]) - (cx + vx * tau_s)
+        dy = (qy if whole else qy[rows]) - (cy + vy * tau_s)
+        dx *= dx
+        dy *= dy
+        dx += dy
+        np.sqrt(dx, out=dx)
+        dx -= r
+        if whole:
+            np.minimum(out, dx, out=out)
+        else:
+            out[rows] = np.minimum(out[rows], dx)
+    return out
+
+
+def braking_clearance(local: np.ndarray, v: np.ndarray, dt: float, decel_mps2: float, extra_s: float,
+                      moving: list[MovingObstacle], pose, reach_m: float = math.inf) -> np.ndarray:
+    """Surface distance (N, K + 1) to the predicted moving obstacles while a candidate is held for one
+    period and then braked to a halt at decel_mps2 along its own arc, and for extra_s after the halt
+    (something moving keeps coming at a stopped robot), K = steps of dt over that time.
+
+    The poses come from the candidate's constant-(v, ω) rollout local (N, T + 1, 3), taken at the
+    nearest step of the arc length travelled: the braking arc (v·Δt + v²/(2·vb)) always lies within
+    the 3 s rollout below 2.3 m/s."""
+    t1 = local.shape[1] - 1
+    vv = np.maximum(v, 0.0)
+    stop_s = dt + float(vv.max(initial=0.0)) / decel_mps2
+    k = int(math.ceil((stop_s + extra_s) / dt))
+    tau = dt * np.arange(k + 1)
+    tb = np.maximum(tau[None, :] - dt, 0.0)  # braking time after the held period
+    tb = np.minimum(tb, (vv / decel_mps2)[:, None])
+    arc = vv[:, None] * np.minimum(tau, dt)[None, :] + vv[:, None] * tb - 0.5 * decel_mps2 * tb * tb
+    step = np.where(vv > 0, vv * dt, 1.0)[:, None]
+    idx = np.clip(np.rint(arc / step), 0, t1).astype(np.intp)
+    xy = np.stack((np.take_along_axis(local[..., 0], idx, axis=1), np.take_along_axis(local[..., 1], idx, axis=1)),
+                  axis=-1)
+    return predicted_clearance(xy, tau, moving, pose, reach_m)

@@ -1,0 +1,111 @@
+"""Values of the moving-obstacle tracker and of motion prediction in the controller (ours, beyond
+the paper), on analytic worlds: ray-cast scans of discs and walls, no simulator, no ground truth
+in the controller."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from _ctrlworld import World, simulate
+from services.controller import ControllerConfig, make_controller
+from services.controller import density, tracking
+from services.errors import InputError
+
+R = 0.2
+ROOM = [((-1.0, -4.0), (12.0, -4.0)), ((12.0, -4.0), (12.0, 4.0)), ((12.0, 4.0), (-1.0, 4.0)),
+        ((-1.0, 4.0), (-1.0, -4.0))]
+
+
+def returns(world: World, pose, t: float) -> density.Returns:
+    s = world.at(t).scan(pose, t)
+    return density.returns_from_scan(s.ranges, s.angle_min, s.angle_increment, s.range_min, s.range_max)
+
+
+def test_velocity_of_a_crossing_disc_within_ten_percent_after_a_few_scans():
+    # A disc r 0.3 crossing at 0.3 m/s 3.5 m ahead of a robot driving at 0.5 m/s, in a walled room
+    # with a static disc: after 1 s of scans its velocity is within 10 %, and it is the only one moving.
+    world = World(discs=[(3.0, -2.0, 0.5)], walls=ROOM, movers=[(5.0, 1.5, 0.3, 0.0, -0.3)])
+    tr = tracking.Tracker()
+    for k in range(12):
+        t = 0.1 * k
+        pose = (0.5 * t, 0.0, 0.0)
+        seen = tr.update(t, pose, returns(world, pose, t))
+    assert len(seen.moving) == 1
+    m = seen.moving[0]
+    assert np.hypot(m.velocity[0] - 0.0, m.velocity[1] + 0.3) <= 0.1 * 0.3
+    # its center near the disc's, and the disc round every return it came from
+    truth = (5.0, 1.5 - 0.3 * 1.1)
+    assert math.hypot(m.center[0] - truth[0], m.center[1] - truth[1]) < 0.15
+    assert 0.25 <= m.radius_m <= 0.5
+    assert seen.moving_mask.sum() >= 3
+
+
+def test_walls_and_discs_stay_static_while_the_robot_drives_and_turns_past():
+    # Everything static: a robot driving 1.2 m/s along, then turning, past discs (beside and ahead)
+    # and walls; the drift of their visible sides must never read as motion.
+    world = World(discs=[(2.0, 1.0, 0.6), (4.6, -0.9, 0.7), (6.0, 1.6, 0.3), (8.0, -0.2, 0.4)], walls=ROOM)
+    tr = tracking.Tracker()
+    x, y, th = 0.0, 0.0, 0.0
+    for k in range(80):
+        t = 0.1 * k
+        w = 0.0 if k < 40 else 0.4
+        x, y, th = x + 1.2 * math.cos(th) * 0.1, y + 1.2 * math.sin(th) * 0.1, th + w * 0.1
+        seen = tr.update(t, (x, y, th), returns(world, (x, y, th), t))
+        assert seen.moving == [], f"t={t:.1f}: {seen.moving}"
+
+
+def test_a_stopping_mover_becomes_static_and_time_going_back_resets():
+    world = World(walls=ROOM, movers=[(4.0, 1.0, 0.3, -0.4, 0.0)])
+    tr = tracking.Tracker()
+    for k in range(10):
+        seen = tr.update(0.1 * k, (0.0, 0.0, 0.0), returns(world, (0.0, 0.0, 0.0), 0.1 * k))
+    assert len(seen.moving) == 1
+    halted = World(discs=[(4.0 - 0.4 * 0.9, 1.0, 0.3)], walls=ROOM)
+    for k in range(10, 30):
+        seen = tr.update(0.1 * k, (0.0, 0.0, 0.0), returns(halted, (0.0, 0.0, 0.0), 0.1 * k))
+    assert seen.moving == []
+    seen = tr.update(0.0, (0.0, 0.0, 0.0), returns(world, (0.0, 0.0, 0.0), 0.0))
+    assert seen.moving == [] and len(tr._tracks) == seen.clusters
+
+
+def test_predicted_clearance_moves_the_disc_along_its_velocity():
+    # A track 2 m ahead moving toward the robot at 0.5 m/s: the robot standing still is 2 - 0.5 τ - r away.
+    m = tracking.MovingObstacle((3.0, 1.0), 0.3, (-0.5 * math.cos(0.5), -0.5 * math.sin(0.5)), 0)
+    pose = (3.0 - 2.0 * math.cos(0.5), 1.0 - 2.0 * math.sin(0.5), 0.5)  # world pose; the track on its heading
+    tau = 0.1 * np.arange(31)
+    d = tracking.predicted_clearance(np.zeros((1, 31, 2)), tau, [m], pose)
+    assert d[0] == pytest.approx(2.0 - 0.5 * tau - 0.3)
+    assert np.all(np.isinf(tracking.predicted_clearance(np.zeros((2, 31, 2)), tau, [], pose)))
+
+
+def test_switch_defaults_and_validation():
+    assert make_controller("idwa").tracker is not None
+    assert make_controller("dwa").tracker is None  # the paper's Sec. 4 baseline does not predict
+    assert make_controller("dwa", ControllerConfig(predict_motion=True)).tracker is not None
+    assert make_controller("idwa", ControllerConfig(predict_motion=False)).tracker is None
+    with pytest.raises(InputError):
+        tracking.TrackerConfig(min_speed_mps=-0.1)
+    with pytest.raises(InputError):
+        ControllerConfig(predict_motion="yes")
+
+
+@pytest.mark.parametrize("y0", [1.6, 1.9])
+def test_prediction_avoids_a_disc_crossing_at_0_3_mps(y0):
+    # Closed loop: a straight path (0, 0) -> (8, 0); a disc r 0.3 comes down x = 4 at 0.3 m/s,
+    # timed to meet the accelerating robot there. Without prediction the robot sees it as static
+    # each step, too late to brake at 0.4 m/s², and hits it; with prediction it passes clear.
+    world = World(walls=[((-1.0, -3.0), (10.0, -3.0)), ((-1.0, 3.5), (10.0, 3.5))],
+                  movers=[(4.0, y0, 0.3, 0.0, -0.3)])
+    path = [(0.0, 0.0), (8.0, 0.0)]
+    least = {}
+    for on in (True, False):
+        ctrl = make_controller("idwa", ControllerConfig(predict_motion=on))
+        poses, outs = simulate(ctrl, world, (0.0, 0.0, 0.0), None, path, seconds=25.0)
+        least[on] = min(float(world.at(0.1 * k).clearance(poses[k, :2], R)) for k in range(len(poses)))
+        if on:
+            assert outs[-1].status == "goal_reached"
+            assert any(o.moving for o in outs)
+    assert least[True] > 0.1
+    assert least[False] < 0.0 < least[True]
