@@ -127,7 +127,7 @@ def _draw_operators(X: np.ndarray, costs: np.ndarray, lower: np.ndarray, upper: 
     mutants (M,), their positions (M,), the mutated values (M,))."""
     n, dim = X.shape
     goodness = -costs
-    g_avg, g_max = float(np.mean(goodness)), float(np.max(goodness))
+    g_avg, g_max = float(goodness.sum() / n), float(goodness.max())  # = np.mean, np.max, cheaper
     pairs = rng.permutation(n)[: n - n % 2].reshape(-1, 2)
     cross, c_pos = pairs[:0], np.zeros(0, dtype=np.int64)
     if len(pairs):
@@ -304,7 +304,8 @@ def gwo_family(cost: BatchCost, lower, upper, n: int, iterations: int, rng: np.r
             accept = metropolis_accept(float(f[i_best]), float(leader_f[0]), temperature, float(rng.random()))
             alpha_row = 3 + i_best if accept else 0
             temperature *= cfg.cooling
-            rest = np.delete(np.arange(len(pool_f)), alpha_row)
+            rest = np.arange(len(pool_f))
+            rest = rest[rest != alpha_row]  # = np.delete(rest, alpha_row), cheaper
             rest = rest[np.argsort(pool_f[rest], kind="stable")[:2]]
             chosen = np.concatenate([[alpha_row], rest])
         else:
