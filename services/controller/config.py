@@ -19,6 +19,7 @@ class ControllerConfig:
     robot_radius_m: float = 0.2
     safety_margin_m: float = 0.05  # R_c = radius + this in (26) (dense gaps); covers the distance-field error
     contact_margin_m: float = 0.1  # a rollout pose nearer than this (and nearer than now) is a contact
+    contact_slack_m: float = 0.03  # inside the contact margin, a pose may be this much nearer than now (not below safety_margin_m)
     contact_time_s: float = 2.0  # a pair is admissible only with no contact within this time (and (24))
 
     # sampling and rollouts (Sec. 4)
@@ -70,6 +71,7 @@ class ControllerConfig:
     # along the rollouts at constant velocity. None: on for idwa, off for dwa (the Sec. 4 baseline).
     predict_motion: bool | None = None
     stop_wait_s: float = 1.0  # a braking path must stay clear of the predicted tracks this long after the halt
+    prediction_growth_mps: float = 0.1  # a predicted disc's radius grows this much per second ahead
     tracking: TrackerConfig = field(default_factory=TrackerConfig)
 
     def __post_init__(self):

@@ -173,27 +173,30 @@ class Controller:
         # contact late in the horizon (a wall behind the goal) does not rule a pair out, one within
         # reach of a moving obstacle's next seconds does.
         def admissible(clr):
-            free, contact = window.free_length(clr, v, dt, cfg.contact_margin_m, with_index=True)
+            free, contact = window.free_length(clr, v, dt, cfg.contact_margin_m, with_index=True,
+                                               slack_m=cfg.contact_slack_m, floor_m=cfg.safety_margin_m)
             return window.admissible(v, w, free - np.abs(v) * dt, lim) & (free >= np.abs(v) * cfg.contact_time_s), contact
 
         ok, contact = admissible(clearance)
         evade = None
         if moving:
             tau = dt * np.arange(local.shape[1])
-            clearance = np.minimum(clearance, tracking.predicted_clearance(local[..., :2], tau, moving, inp.pose,
-                                                                           reach_m) - cfg.robot_radius_m)
+            clearance = np.minimum(clearance, tracking.predicted_clearance(
+                local[..., :2], tau, moving, inp.pose, reach_m, cfg.prediction_growth_mps) - cfg.robot_radius_m)
             ok_static = ok
             ok, contact = admissible(clearance)
             # (24) against things that move: held one period, then braked to a halt along its arc
             # (and waiting there a while), the candidate must not be run into by a predicted track.
             bc = tracking.braking_clearance(local, v, dt, lim.max_decel_mps2, cfg.stop_wait_s, moving, inp.pose,
-                                            refine_m)  # only contacts matter here
+                                            refine_m, cfg.prediction_growth_mps)  # only contacts matter here
             bc -= cfg.robot_radius_m
             hit = (bc[:, 1:] <= cfg.contact_margin_m) & (bc[:, 1:] < bc[:, :1] - 1e-9)
             ok &= ~hit.any(axis=1)
             if ok_static.any() and not ok.any():
-                # every pair free of static obstacles is (or may be) run into: the one keeping furthest off
-                evade = np.where(ok_static, np.minimum(bc.min(axis=1), clearance.min(axis=1)), -np.inf)
+                # every pair free of static obstacles is (or may be) run into: the one whose braking
+                # path is run into last (time to act, for the obstacle too), then the one keeping furthest off
+                first = np.where(hit.any(axis=1), np.argmax(hit, axis=1), hit.shape[1])
+                evade = np.where(ok_static, first + np.clip(bc.min(axis=1), -1.0, 1.0) / 4.0, -np.inf)
 
         xi = None
         if any(isinstance(c, cr.AdaptiveSpeedCritic) for c in self.critics):
@@ -210,7 +213,7 @@ class Controller:
             best = int(np.argmax(evade))
             return Output(inp.stamp_s, Status.NO_ADMISSIBLE, float(v[best]), float(w[best]), cand.poses[best],
                           reason=f"every braking path of {v.size} candidates is run into by a moving obstacle: "
-                                 f"evading, {float(evade[best]):.2f} m least predicted clearance",
+                                 f"evading, the latest contact ({dt * round(float(evade[best])):.1f} s)",
                           local_goal=tuple(map(float, target)), xi=xi, candidates=cand, moving=moving)
         if not ok.any():  # brake along the current arc: the one found free at the last step
             out = self._brake(inp, Status.NO_ADMISSIBLE,

@@ -370,9 +370,10 @@ def _occluded(r: np.ndarray, b: np.ndarray, labels: np.ndarray, nl: int, margin_
 
 
 def predicted_clearance(query: np.ndarray, tau_s: np.ndarray, moving: list[MovingObstacle],
-                        pose, reach_m: float = math.inf) -> np.ndarray:
+                        pose, reach_m: float = math.inf, growth_mps: float = 0.0) -> np.ndarray:
     """Surface distance (N, T + 1) from robot-frame rollout points query (N, T + 1, 2) to the moving
-    obstacles predicted at each rollout time tau_s (T + 1,) at constant velocity: center + v·τ.
+    obstacles predicted at each rollout time tau_s (T + 1,) at constant velocity: center + v·τ,
+    each disc's radius growing by growth_mps·τ (the velocity is an estimate).
     +inf without moving obstacles, and for a track that never comes within reach_m of the query's
     box (it cannot matter). Candidates x steps at once, one track at a time (a trailing tracks axis
     broadcasts several times slower)."""
@@ -386,11 +387,12 @@ def predicted_clearance(query: np.ndarray, tau_s: np.ndarray, moving: list[Movin
     lo_x, hi_x = qx.min(axis=1) - reach_m, qx.max(axis=1) + reach_m
     lo_y, hi_y = qy.min(axis=1) - reach_m, qy.max(axis=1) + reach_m
     t_end = float(tau_s[-1])
+    grow = growth_mps * tau_s
     for m in moving:
         ex, ey = m.center[0] - x0, m.center[1] - y0
         cx, cy = c * ex + s * ey, -s * ex + c * ey  # into the robot frame, where the rollouts are
         vx, vy = c * m.velocity[0] + s * m.velocity[1], -s * m.velocity[0] + c * m.velocity[1]
-        r = m.radius_m
+        r = m.radius_m + growth_mps * t_end
         near = ((lo_x <= max(cx, cx + vx * t_end) + r) & (hi_x >= min(cx, cx + vx * t_end) - r)
                 & (lo_y <= max(cy, cy + vy * t_end) + r) & (hi_y >= min(cy, cy + vy * t_end) - r))
         rows = np.flatnonzero(near)
@@ -403,7 +405,7 @@ def predicted_clearance(query: np.ndarray, tau_s: np.ndarray, moving: list[Movin
         dy *= dy
         dx += dy
         np.sqrt(dx, out=dx)
-        dx -= r
+        dx -= m.radius_m + grow
         if whole:
             np.minimum(out, dx, out=out)
         else:
@@ -412,7 +414,8 @@ def predicted_clearance(query: np.ndarray, tau_s: np.ndarray, moving: list[Movin
 
 
 def braking_clearance(local: np.ndarray, v: np.ndarray, dt: float, decel_mps2: float, extra_s: float,
-                      moving: list[MovingObstacle], pose, reach_m: float = math.inf) -> np.ndarray:
+                      moving: list[MovingObstacle], pose, reach_m: float = math.inf,
+                      growth_mps: float = 0.0) -> np.ndarray:
     """Surface distance (N, K + 1) to the predicted moving obstacles while a candidate is held for one
     period and then braked to a halt at decel_mps2 along its own arc, and for extra_s after the halt
     (something moving keeps coming at a stopped robot), K = steps of dt over that time.
@@ -432,4 +435,4 @@ def braking_clearance(local: np.ndarray, v: np.ndarray, dt: float, decel_mps2: f
     idx = np.clip(np.rint(arc / step), 0, t1).astype(np.intp)
     xy = np.stack((np.take_along_axis(local[..., 0], idx, axis=1), np.take_along_axis(local[..., 1], idx, axis=1)),
                   axis=-1)
-    return predicted_clearance(xy, tau, moving, pose, reach_m)
+    return predicted_clearance(xy, tau, moving, pose, reach_m, growth_mps)

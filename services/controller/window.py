@@ -184,16 +184,19 @@ def point_clearance(query: np.ndarray, points: np.ndarray, reach_m: float, res_m
     return d.reshape(query.shape[:-1])
 
 
-def free_length(clearance: np.ndarray, v: np.ndarray, dt: float, margin_m: float, with_index: bool = False):
+def free_length(clearance: np.ndarray, v: np.ndarray, dt: float, margin_m: float, with_index: bool = False,
+                slack_m: float = 0.0, floor_m: float = 0.0):
     """Arc length (N,) a rollout runs before its first contact, +inf when it has none in the horizon.
 
     clearance (N, T + 1) is the surface clearance per pose. A pose is a contact when it is within
     margin_m and nearer than the current pose, so that a robot already inside the margin may still
-    turn in place or move away. The free length stops at the last pose before the contact.
+    turn in place or move away; slack_m lets it, inside the margin, also pass along something that
+    much nearer than now (a doorway's jamb), but never within floor_m. The free length stops at the
+    last pose before the contact.
     with_index: also the index (N,) of the last pose before the contact (T when there is none).
     """
     later = clearance[:, 1:]
-    hit = (later <= margin_m) & (later < clearance[:, :1] - 1e-9)
+    hit = (later <= margin_m) & ((later < clearance[:, :1] - max(slack_m, 1e-9)) | (later <= floor_m))
     first = np.argmax(hit, axis=1)
     any_hit = hit.any(axis=1)
     free = np.where(any_hit, np.abs(v) * dt * first, np.inf)

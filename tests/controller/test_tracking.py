@@ -102,7 +102,7 @@ def test_prediction_avoids_a_disc_crossing_at_0_3_mps(y0):
     least = {}
     for on in (True, False):
         ctrl = make_controller("idwa", ControllerConfig(predict_motion=on))
-        poses, outs = simulate(ctrl, world, (0.0, 0.0, 0.0), None, path, seconds=25.0)
+        poses, outs = simulate(ctrl, world, (0.0, 0.0, 0.0), None, path, seconds=40.0)
         least[on] = min(float(world.at(0.1 * k).clearance(poses[k, :2], R)) for k in range(len(poses)))
         if on:
             assert outs[-1].status == "goal_reached"
