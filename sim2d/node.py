@@ -95,17 +95,20 @@ def _wait_for_plan(node: Node, handler: SimHandler, publish, feed) -> None:
 
 
 def _lockstep(node: Node, handler: SimHandler, publish, feed, timeout_s: float) -> None:
+    at_tick = False  # just past a control tick: the pose is the one its sim/status reported
     while not node.stop.is_set():
         if handler.awaiting is None:
-            if handler.goal_reached():
+            if at_tick and handler.goal_reached():
                 # The run is over: time stops here, so that two lockstep runs record the same
                 # sequence however long the launcher takes to stop everyone.
                 log.info("goal reached at t = %.2f s: lockstep time stops", handler.t)
                 while not node.stop.is_set():
                     feed(node.next_event(0.1))
                 return
+            at_tick = False
             publish(handler.step())
             continue
+        at_tick = True
         deadline = time.monotonic() + timeout_s
         while handler.awaiting is not None and not node.stop.is_set():
             left = deadline - time.monotonic()
