@@ -149,13 +149,12 @@ def test_planner_killed_the_controller_keeps_the_plan_and_the_planner_replans(tm
 
 
 def test_recorder_killed_the_log_is_recoverable(tmp_path):
-    clock, log = kill_mid_run(tmp_path, "recorder", 5.0, "0")
+    clock, log = kill_mid_run(tmp_path, "recorder", 5.0, "1")  # real time: seconds of data on disk
     r = subprocess.run(wolfnav_cmd("report", str(log), "--json"), cwd=REPO, capture_output=True, text=True, timeout=120)
     assert r.returncode == 0, r.stderr
     assert "recover" in r.stderr.lower()
     rep = json.loads(r.stdout.strip().splitlines()[-1])
-    assert rep["path_length_m"] > 0
-    assert (log.parent / f"{log.stem}.part2{log.suffix}").exists()
+    assert rep["path_length_m"] > 0 and rep["recovered"]
 
 
 def test_garbage_on_every_key_during_a_run(tmp_path):
