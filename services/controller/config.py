@@ -72,12 +72,13 @@ class ControllerConfig:
     predict_motion: bool | None = None
     stop_wait_s: float = 1.0  # a braking path must stay clear of the predicted tracks this long after the halt
     prediction_growth_mps: float = 0.1  # a predicted disc's radius grows this much per second ahead
+    stop_hypothesis: bool = True  # the braking check also holds every moving track still where it is now
     tracking: TrackerConfig = field(default_factory=TrackerConfig)
 
     def __post_init__(self):
         for f in fields(self):
             value = getattr(self, f.name)
-            if f.name in ("limits", "adaptive_speed", "path_offset", "predict_motion", "tracking"):
+            if f.name in ("limits", "adaptive_speed", "path_offset", "predict_motion", "tracking", "stop_hypothesis"):
                 continue
             if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
                 raise InputError(f"must be a finite number, got {value!r}", field=f.name)
@@ -85,6 +86,8 @@ class ControllerConfig:
                 raise InputError(f"must not be negative, got {value}", field=f.name)
         if self.predict_motion is not None and not isinstance(self.predict_motion, bool):
             raise InputError("must be true, false or None (the controller's default)", field="predict_motion")
+        if not isinstance(self.stop_hypothesis, bool):
+            raise InputError("must be true or false", field="stop_hypothesis")
         if not isinstance(self.tracking, TrackerConfig):
             raise InputError("must be a TrackerConfig", field="tracking")
         for name in ("control_period_s", "horizon_s", "grid_resolution_m", "path_resample_m",

@@ -187,7 +187,11 @@ class Controller:
             ok, contact = admissible(clearance)
             # (24) against things that move: held one period, then braked to a halt along its arc
             # (and waiting there a while), the candidate must not be run into by a predicted track.
-            bc = tracking.braking_clearance(local, v, dt, lim.max_decel_mps2, cfg.stop_wait_s, moving, inp.pose,
+            # Each track twice: going on at its velocity, and stopped where it is now. A track may stop or
+            # turn back (a patrol's waypoint) when the robot is right behind it, and the constant-velocity
+            # disc alone let the robot close in at full speed on where it had just been (paper-dyn-6 seed 2).
+            hypotheses = moving + [tracking.stopped(m) for m in moving] if cfg.stop_hypothesis else moving
+            bc = tracking.braking_clearance(local, v, dt, lim.max_decel_mps2, cfg.stop_wait_s, hypotheses, inp.pose,
                                             refine_m, cfg.prediction_growth_mps)  # only contacts matter here
             bc -= cfg.robot_radius_m
             hit = (bc[:, 1:] <= cfg.contact_margin_m) & (bc[:, 1:] < bc[:, :1] - 1e-9)

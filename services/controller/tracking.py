@@ -369,6 +369,11 @@ def _occluded(r: np.ndarray, b: np.ndarray, labels: np.ndarray, nl: int, margin_
     return occ
 
 
+def stopped(m: MovingObstacle) -> MovingObstacle:
+    """The same track held still where it is now: the hypothesis that it stops or turns back."""
+    return MovingObstacle(m.center, m.radius_m, (0.0, 0.0), m.track_id)
+
+
 def predicted_clearance(query: np.ndarray, tau_s: np.ndarray, moving: list[MovingObstacle],
                         pose, reach_m: float = math.inf, growth_mps: float = 0.0) -> np.ndarray:
     """Surface distance (N, T + 1) from robot-frame rollout points query (N, T + 1, 2) to the moving

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from _ctrlworld import World, simulate
-from services.controller import ControllerConfig, make_controller
+from services.controller import ControllerConfig, Input, make_controller
 from services.controller import density, tracking
 from services.errors import InputError
 
@@ -109,3 +109,29 @@ def test_prediction_avoids_a_disc_crossing_at_0_3_mps(y0):
             assert any(o.moving for o in outs)
     assert least[True] > 0.1
     assert least[False] < 0.0 < least[True]
+
+
+@pytest.mark.parametrize("hold", [True, False])
+def test_braking_check_also_holds_a_track_still_where_it_is(hold):
+    # The robot at 1 m/s follows a disc moving away at 1 m/s (and drifting across, so that it takes
+    # space seen free), 1.2 m surface to surface: going on at its velocity it is never reached, but it
+    # may stop or turn back (a patrol's waypoint), and the robot needs 1.35 m to brake. With the stop
+    # hypothesis full speed straight on is not admissible.
+    world = World(walls=ROOM, movers=[(1.7, -0.45, 0.3, 1.0, 0.3)])
+    ctrl = make_controller("idwa", ControllerConfig(stop_hypothesis=hold))
+    path = [(0.0, 0.0), (11.0, 0.0)]
+    for k in range(15):
+        t = 0.1 * k
+        pose = (1.0 * t, 0.0, 0.0)
+        out = ctrl.step(tracking_input(world, pose, t, path))
+    assert out.moving and out.moving[0].velocity[0] == pytest.approx(1.0, abs=0.1)
+    c = out.candidates
+    fast = (c.v >= 1.0) & (np.abs(c.w) < 1e-9)
+    assert fast.any()
+    assert not c.admissible[fast].any() if hold else c.admissible[fast].all()
+    with pytest.raises(InputError):
+        ControllerConfig(stop_hypothesis=1)
+
+
+def tracking_input(world: World, pose, t: float, path):
+    return Input(t, pose, (1.0, 0.0), world.at(t).scan(pose, t), None, path)
