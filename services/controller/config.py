@@ -72,7 +72,8 @@ class ControllerConfig:
     predict_motion: bool | None = None
     stop_wait_s: float = 1.0  # a braking path must stay clear of the predicted tracks this long after the halt
     prediction_growth_mps: float = 0.1  # a predicted disc's radius grows this much per second ahead
-    stop_hypothesis: bool = True  # the braking check also holds every moving track still where it is now
+    stop_hypothesis: bool = True  # the braking check also holds every moving track still where it is now ...
+    stop_hypothesis_above_mps: float = 0.8  # ... while the robot is faster than this
     tracking: TrackerConfig = field(default_factory=TrackerConfig)
 
     def __post_init__(self):

@@ -187,10 +187,13 @@ class Controller:
             ok, contact = admissible(clearance)
             # (24) against things that move: held one period, then braked to a halt along its arc
             # (and waiting there a while), the candidate must not be run into by a predicted track.
-            # Each track twice: going on at its velocity, and stopped where it is now. A track may stop or
-            # turn back (a patrol's waypoint) when the robot is right behind it, and the constant-velocity
-            # disc alone let the robot close in at full speed on where it had just been (paper-dyn-6 seed 2).
-            hypotheses = moving + [tracking.stopped(m) for m in moving] if cfg.stop_hypothesis else moving
+            # Above stop_hypothesis_above_mps each track twice: going on at its velocity, and stopped where
+            # it is now. A track may stop or turn back (a patrol's waypoint) when the robot is right behind
+            # it, and the constant-velocity disc alone let the robot close in at 1.2 m/s on where it had
+            # just been (paper-dyn-6 seed 2). Not when slower: a robot waiting to go behind paper-s2's box
+            # was then held there until the timeout.
+            held = cfg.stop_hypothesis and v0 > cfg.stop_hypothesis_above_mps
+            hypotheses = moving + [tracking.stopped(m) for m in moving] if held else moving
             bc = tracking.braking_clearance(local, v, dt, lim.max_decel_mps2, cfg.stop_wait_s, hypotheses, inp.pose,
                                             refine_m, cfg.prediction_growth_mps)  # only contacts matter here
             bc -= cfg.robot_radius_m
