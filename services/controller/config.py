@@ -74,6 +74,7 @@ class ControllerConfig:
     prediction_growth_mps: float = 0.1  # a predicted disc's radius grows this much per second ahead
     stop_hypothesis: bool = True  # the braking check also holds every moving track still where it is now ...
     stop_hypothesis_above_mps: float = 0.8  # ... while the robot is faster than this
+    pass_margin_m: float = 0.3  # every braking path run into: go on through if held on it keeps this much further off
     tracking: TrackerConfig = field(default_factory=TrackerConfig)
 
     def __post_init__(self):

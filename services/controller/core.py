@@ -178,11 +178,12 @@ class Controller:
             return window.admissible(v, w, free - np.abs(v) * dt, lim) & (free >= np.abs(v) * cfg.contact_time_s), contact
 
         ok, contact = admissible(clearance)
-        evade = None
+        evade, passing = None, False
         if moving:
             tau = dt * np.arange(local.shape[1])
-            clearance = np.minimum(clearance, tracking.predicted_clearance(
-                local[..., :2], tau, moving, inp.pose, reach_m, cfg.prediction_growth_mps) - cfg.robot_radius_m)
+            pred = tracking.predicted_clearance(local[..., :2], tau, moving, inp.pose, reach_m,
+                                                cfg.prediction_growth_mps) - cfg.robot_radius_m
+            clearance = np.minimum(clearance, pred)
             ok_static = ok
             ok, contact = admissible(clearance)
             # (24) against things that move: held one period, then braked to a halt along its arc
@@ -198,8 +199,16 @@ class Controller:
                                             refine_m, cfg.prediction_growth_mps)  # only contacts matter here
             bc -= cfg.robot_radius_m
             hit = (bc[:, 1:] <= cfg.contact_margin_m) & (bc[:, 1:] < bc[:, :1] - 1e-9)
+            # held on, not braked, the pair keeps pass_margin_m off every predicted track over the whole
+            # horizon (turning in place in a track's way does not: no "nearer than now" leniency here)
+            rolling = ok & (pred.min(axis=1) > cfg.pass_margin_m)
             ok &= ~hit.any(axis=1)
-            if ok_static.any() and not ok.any():
+            if rolling.any() and not ok.any():
+                # every braking path ends where a track is going, but some pairs held on keep clear of it:
+                # go on through rather than stop in its way (paper-dyn-6 seed 0: braked to a halt in a
+                # disc's lane, 0.2 m off its center)
+                ok, passing = rolling, True
+            elif ok_static.any() and not ok.any():
                 # every pair free of static obstacles is (or may be) run into: the one whose braking
                 # path is run into last (time to act, for the obstacle too), then the one keeping furthest off
                 first = np.where(hit.any(axis=1), np.argmax(hit, axis=1), hit.shape[1])
@@ -244,7 +253,9 @@ class Controller:
         scores = {n: CriticScore(float(raws[n][best]), float(norms[n][best]), float(weights[n]),
                                  float(cand.scores[n][best])) for n in raws}
         return Output(inp.stamp_s, Status.OK, float(v[best]), float(w[best]), cand.poses[best],
-                      reason=f"best of {int(ok.sum())} admissible / {v.size} candidates", critics=scores,
+                      reason=f"best of {int(ok.sum())} admissible / {v.size} candidates"
+                             + (": every braking path is run into by a moving obstacle, going on through" if passing else ""),
+                      critics=scores,
                       local_goal=tuple(map(float, target)), xi=xi, candidates=cand, moving=moving)
 
     # -- helpers ----------------------------------------------------------------------------

@@ -118,7 +118,7 @@ def test_braking_check_also_holds_a_track_still_where_it_is(hold):
     # may stop or turn back (a patrol's waypoint), and the robot needs 1.35 m to brake. With the stop
     # hypothesis full speed straight on is not admissible.
     world = World(walls=ROOM, movers=[(1.7, -0.45, 0.3, 1.0, 0.3)])
-    ctrl = make_controller("idwa", ControllerConfig(stop_hypothesis=hold))
+    ctrl = make_controller("idwa", ControllerConfig(stop_hypothesis=hold, pass_margin_m=100.0))  # never pass
     path = [(0.0, 0.0), (11.0, 0.0)]
     for k in range(15):
         t = 0.1 * k
@@ -133,5 +133,24 @@ def test_braking_check_also_holds_a_track_still_where_it_is(hold):
         ControllerConfig(stop_hypothesis=1)
 
 
-def tracking_input(world: World, pose, t: float, path):
-    return Input(t, pose, (1.0, 0.0), world.at(t).scan(pose, t), None, path)
+@pytest.mark.parametrize("margin", [0.3, 100.0])
+def test_goes_on_through_rather_than_stopping_in_a_tracks_way(margin):
+    # The robot at 1.2 m/s; a disc comes down 2.2 m ahead at 0.5 m/s, 2.9 m off the robot's line. Every
+    # braking path (1.9 m) ends in its lane and is run into; held on at 1.2 m/s the robot is across
+    # long before the disc gets there. With pass_margin_m 0.3 it goes on through, with a margin no
+    # pair can keep it evades (brakes).
+    world = World(walls=ROOM, movers=[(3.88, 3.6, 0.3, 0.0, -0.5)])
+    ctrl = make_controller("idwa", ControllerConfig(pass_margin_m=margin))
+    path = [(0.0, 0.0), (11.0, 0.0)]
+    for k in range(15):
+        t = 0.1 * k
+        out = ctrl.step(tracking_input(world, (1.2 * t, 0.0, 0.0), t, path, v=1.2))
+    assert out.moving
+    if margin < 1.0:
+        assert out.status == "ok" and "going on through" in out.reason and out.v >= 1.1
+    else:
+        assert out.status == "no_admissible" and "evading" in out.reason
+
+
+def tracking_input(world: World, pose, t: float, path, v: float = 1.0):
+    return Input(t, pose, (v, 0.0), world.at(t).scan(pose, t), None, path)
