@@ -143,7 +143,7 @@ def test_controller_killed_the_base_brakes_the_controller_returns_and_the_goal_i
 
 
 def test_planner_killed_the_controller_keeps_the_plan_and_the_planner_replans(tmp_path):
-    clock, log = kill_mid_run(tmp_path, "planner", 2.0, "0")
+    clock, log = kill_mid_run(tmp_path, "planner", 2.0, "1")  # real time: the run outlasts the restart
     plans = [t for t, _, _ in read_log(log) if t == "/plan"]
     assert len(plans) >= 2, "the restarted planner did not republish"
 
