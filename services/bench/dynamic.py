@@ -11,7 +11,10 @@ Methods, each one lockstep `wolfnav run` (`--rate 0`) per count and seed:
   the sim's lockstep clock starts at the first plan, but dwa ignores the path);
 - `fusion`: gsgwo + idwa, Sec. 6;
 - `fusion-no-adaptive-speed`, `fusion-no-path-offset`: the fusion with one of IDWA's additions off
-  (formula 29 and formulas 30 to 32), so that each addition is measured on its own.
+  (formula 29 and formulas 30 to 32), so that each addition is measured on its own;
+- `fusion-paper`: the fusion as the paper has it, without our lidar-tracked moving-obstacle
+  prediction (`--no-predict-motion`), and `dwa-predict`: plain dwa with it, so that our
+  improvement is shown side by side with the paper's version for both controllers.
 
 A run ends at the goal, at the first collision (the `run` default: a collision fails the job) or at
 the sim timeout. Table per method × count: success rate (reached; a collision ends the run, so
@@ -45,13 +48,15 @@ METHODS = {  # name -> (controller, extra run flags)
     "fusion": ("idwa", ()),
     "fusion-no-adaptive-speed": ("idwa", ("--no-adaptive-speed",)),
     "fusion-no-path-offset": ("idwa", ("--no-path-offset",)),
+    "fusion-paper": ("idwa", ("--no-predict-motion",)),
+    "dwa-predict": ("dwa", ("--predict-motion",)),
 }
 MAX_COUNT = 6
 STATIC_NAME = "paper-s2-static"
 COLUMNS = ["method", "count", "scenario", "runs", "errors", "success", "collided", "path_m", "path_std_m", "time_s",
            "min_clear_m", "mean_clear_m"]
 COLORS = {"dwa": "tab:blue", "fusion": "tab:red", "fusion-no-adaptive-speed": "tab:green",
-          "fusion-no-path-offset": "tab:purple"}
+          "fusion-no-path-offset": "tab:purple", "fusion-paper": "tab:orange", "dwa-predict": "tab:cyan"}
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:

@@ -42,6 +42,11 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--goal-tolerance", type=float, metavar="T", help="goal tolerance in m (default 0.25)")
     p.add_argument("--no-adaptive-speed", action="store_true", help="idwa ablation: fixed speed weight, no ξ (29)")
     p.add_argument("--no-path-offset", action="store_true", help="idwa ablation: no offset term Mis (30)-(32)")
+    g = p.add_mutually_exclusive_group()
+    g.add_argument("--no-predict-motion", dest="predict_motion", action="store_false", default=None,
+                   help="no moving-obstacle prediction (the paper's IDWA; the default for dwa)")
+    g.add_argument("--predict-motion", dest="predict_motion", action="store_true",
+                   help="predict lidar-tracked moving obstacles (ours; the default for idwa)")
     p.add_argument("--lockstep", action="store_true",
                    help="lockstep runs (wolfnav run --rate 0): hold a step's cmd_vel until the planner "
                         f"answers its replan request (at most {REPLAN_WAIT_S:g} s)")
@@ -50,7 +55,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 def make_config(args: argparse.Namespace) -> ControllerConfig:
     """The ControllerConfig the options describe; InputError naming the option on a bad value."""
-    cfg = ControllerConfig(adaptive_speed=not args.no_adaptive_speed, path_offset=not args.no_path_offset)
+    cfg = ControllerConfig(adaptive_speed=not args.no_adaptive_speed, path_offset=not args.no_path_offset,
+                           predict_motion=getattr(args, "predict_motion", None))
     if args.scenario:
         if args.robot_radius is not None or args.goal_tolerance is not None:
             raise InputError("give either --scenario or --robot-radius/--goal-tolerance, not both",

@@ -49,6 +49,11 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--continue-on-collision", action="store_true", help="a collision does not end the run")
     p.add_argument("--no-adaptive-speed", action="store_true", help="idwa ablation: fixed speed weight")
     p.add_argument("--no-path-offset", action="store_true", help="idwa ablation: no offset term")
+    g = p.add_mutually_exclusive_group()
+    g.add_argument("--no-predict-motion", dest="predict_motion", action="store_false", default=None,
+                   help="the controller does not predict moving obstacles (the paper's IDWA)")
+    g.add_argument("--predict-motion", dest="predict_motion", action="store_true",
+                   help="the controller predicts moving obstacles (default for idwa, not for dwa)")
     p.add_argument("--namespace", default="", metavar="NS", help="key prefix for every service")
     p.add_argument("--service-logs", metavar="DIR", help="where each service's output goes (default beside the log)")
     p.add_argument("--quiet", action="store_true", help="no progress line")
@@ -85,6 +90,8 @@ def _services(args, scenario, scenario_ref: str, record: Path | None, logs_dir: 
         ctrl.append("--no-adaptive-speed")
     if args.no_path_offset:
         ctrl.append("--no-path-offset")
+    if args.predict_motion is not None:
+        ctrl.append("--predict-motion" if args.predict_motion else "--no-predict-motion")
     out.append(svc("controller", ctrl))
     if args.viz:
         viz = ["viz", "--robot-radius", f"{scenario.robot.radius_m:g}"]

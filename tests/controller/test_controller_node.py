@@ -145,3 +145,13 @@ def test_lockstep_controller_holds_cmd_vel_until_the_planner_answers_or_the_wait
     finally:
         rc = stop(proc)
     assert rc == 0, proc.stderr.read().decode()
+
+
+def test_predict_motion_flags_reach_the_config():
+    import argparse
+    from services.controller import node as cnode
+    p = argparse.ArgumentParser()
+    cnode.add_arguments(p)
+    assert cnode.make_config(p.parse_args([])).predict_motion is None  # the controller's own default
+    assert cnode.make_config(p.parse_args(["--no-predict-motion"])).predict_motion is False
+    assert cnode.make_config(p.parse_args(["--predict-motion"])).predict_motion is True
