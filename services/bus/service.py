@@ -12,6 +12,23 @@ from services.bus.config import BusOptions, add_bus_arguments
 from services.bus.node import Node
 
 
+CLOSE_TIMEOUT_S = 5.0
+
+
+def _exit_if_stuck(timeout_s: float, code: int) -> None:
+    """Leave the process with `code` if it is still here timeout_s from now (a hung close)."""
+    import threading
+
+    def bail() -> None:
+        logging.getLogger("wolfnav.bus").warning("session close took over %.0f s: exiting anyway", timeout_s)
+        logging.shutdown()
+        os._exit(code)
+
+    t = threading.Timer(timeout_s, bail)
+    t.daemon = True
+    t.start()
+
+
 def setup_logging(service: str) -> logging.Logger:
     level = os.environ.get("WOLFNAV_LOG", "INFO").upper()
     logging.basicConfig(level=getattr(logging, level, logging.INFO), stream=sys.stderr,
@@ -30,7 +47,12 @@ def run_service(service: str, args: argparse.Namespace, loop: Callable[[Node], i
     options = BusOptions.from_args(args)
     node = Node(service, options, strict=strict, default_mode=default_mode)
     node.install_signal_handlers()
+    code = 1
     try:
-        return int(loop(node) or 0)
+        code = int(loop(node) or 0)
+        return code
     finally:
+        # The service's own work is done here (files finished); closing the session should take
+        # milliseconds, but must never keep a stopped service alive: bound it.
+        _exit_if_stuck(CLOSE_TIMEOUT_S, code)
         node.close()

@@ -115,9 +115,9 @@ def test_same_seed_gives_identical_odom_sequences(tmp_path):
     assert oa == ob
 
 
-def kill_mid_run(tmp_path, service, at_s, rate):
-    """Start a paper-s2 run, SIGKILL `service` once sim time passes at_s, let the run finish."""
-    proc, log = run("paper-s2", "--rate", rate, tmp_path=tmp_path, wait=False)
+def kill_mid_run(tmp_path, service, at_s, rate, scenario="paper-s2"):
+    """Start a run, SIGKILL `service` once sim time passes at_s, let the run finish."""
+    proc, log = run(scenario, "--rate", rate, tmp_path=tmp_path, wait=False)
     state = wait_state(tmp_path / "run.services")
     clock = SimClock(state["endpoint"])
     try:
@@ -133,7 +133,9 @@ def kill_mid_run(tmp_path, service, at_s, rate):
 
 
 def test_controller_killed_the_base_brakes_the_controller_returns_and_the_goal_is_reached(tmp_path):
-    clock, log = kill_mid_run(tmp_path, "controller", 4.0, "1")
+    # A static scenario: a restarted controller needs about a second of scans to re-track moving
+    # obstacles, and at real time the outcome then depends on where a mover happens to be.
+    clock, log = kill_mid_run(tmp_path, "controller", 4.0, "1", scenario="u-trap")
     assert clock.watchdog_seen, "the base's watchdog never engaged while the controller was gone"
     # The recorded speed falls while no commands come.
     odom = [codec.decode("nav_msgs/msg/Odometry", d) for t, _, d in read_log(log) if t == "/odom"]
