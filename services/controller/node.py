@@ -34,12 +34,8 @@ REPLAN_WAIT_S = 1.5
 PLAN_WAIT_S = 10.0  # lockstep: a scan without plan or goal waits this long for them (the sim does too)
 
 
-def add_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--controller", choices=CONTROLLERS, default="idwa", help="default idwa")
-    p.add_argument("--scenario", metavar="SCENARIO",
-                   help="take robot radius, limits and goal tolerance from this scenario")
-    p.add_argument("--robot-radius", type=float, metavar="R", help="robot radius in m (default 0.2)")
-    p.add_argument("--goal-tolerance", type=float, metavar="T", help="goal tolerance in m (default 0.25)")
+def add_variant_arguments(p: argparse.ArgumentParser) -> None:
+    """The controller variants (ablations and our prediction); `wolfnav run` passes them on."""
     p.add_argument("--no-adaptive-speed", action="store_true", help="idwa ablation: fixed speed weight, no ξ (29)")
     p.add_argument("--no-path-offset", action="store_true", help="idwa ablation: no offset term Mis (30)-(32)")
     g = p.add_mutually_exclusive_group()
@@ -47,6 +43,27 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help="no moving-obstacle prediction (the paper's IDWA; the default for dwa)")
     g.add_argument("--predict-motion", dest="predict_motion", action="store_true",
                    help="predict lidar-tracked moving obstacles (ours; the default for idwa)")
+
+
+def variant_flags(args: argparse.Namespace) -> list[str]:
+    """add_variant_arguments' options as given, back into command-line flags."""
+    flags = []
+    if args.no_adaptive_speed:
+        flags.append("--no-adaptive-speed")
+    if args.no_path_offset:
+        flags.append("--no-path-offset")
+    if args.predict_motion is not None:
+        flags.append("--predict-motion" if args.predict_motion else "--no-predict-motion")
+    return flags
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--controller", choices=CONTROLLERS, default="idwa", help="default idwa")
+    p.add_argument("--scenario", metavar="SCENARIO",
+                   help="take robot radius, limits and goal tolerance from this scenario")
+    p.add_argument("--robot-radius", type=float, metavar="R", help="robot radius in m (default 0.2)")
+    p.add_argument("--goal-tolerance", type=float, metavar="T", help="goal tolerance in m (default 0.25)")
+    add_variant_arguments(p)
     p.add_argument("--lockstep", action="store_true",
                    help="lockstep runs (wolfnav run --rate 0): hold a step's cmd_vel until the planner "
                         f"answers its replan request (at most {REPLAN_WAIT_S:g} s)")

@@ -24,6 +24,7 @@ from pathlib import Path
 from schemas import messages as m
 from services.bus import BusOptions, Node
 from services.bus.service import setup_logging
+from services.controller.node import add_variant_arguments, variant_flags
 from services.errors import InputError
 from services.launcher.monitor import RunMonitor
 from services.launcher.supervisor import ServiceProcess, stop_all
@@ -47,13 +48,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--viz", action="store_true", help="start the Rerun viz service too")
     p.add_argument("--json", action="store_true", help="print the summary as one JSON object on the last line")
     p.add_argument("--continue-on-collision", action="store_true", help="a collision does not end the run")
-    p.add_argument("--no-adaptive-speed", action="store_true", help="idwa ablation: fixed speed weight")
-    p.add_argument("--no-path-offset", action="store_true", help="idwa ablation: no offset term")
-    g = p.add_mutually_exclusive_group()
-    g.add_argument("--no-predict-motion", dest="predict_motion", action="store_false", default=None,
-                   help="the controller does not predict moving obstacles (the paper's IDWA)")
-    g.add_argument("--predict-motion", dest="predict_motion", action="store_true",
-                   help="the controller predicts moving obstacles (default for idwa, not for dwa)")
+    add_variant_arguments(p)
     p.add_argument("--namespace", default="", metavar="NS", help="key prefix for every service")
     p.add_argument("--service-logs", metavar="DIR", help="where each service's output goes (default beside the log)")
     p.add_argument("--quiet", action="store_true", help="no progress line")
@@ -86,12 +81,7 @@ def _services(args, scenario, scenario_ref: str, record: Path | None, logs_dir: 
     out.append(svc("mapserver", ["mapserver", scenario_ref]))
     out.append(svc("planner", ["planner", "--planner", args.planner, "--seed", str(args.seed), "--scenario", scenario_ref] + ["--lockstep"] * (args.rate == 0)))
     ctrl = ["controller", "--controller", args.controller, "--scenario", scenario_ref] + ["--lockstep"] * (args.rate == 0)
-    if args.no_adaptive_speed:
-        ctrl.append("--no-adaptive-speed")
-    if args.no_path_offset:
-        ctrl.append("--no-path-offset")
-    if args.predict_motion is not None:
-        ctrl.append("--predict-motion" if args.predict_motion else "--no-predict-motion")
+    ctrl += variant_flags(args)
     out.append(svc("controller", ctrl))
     if args.viz:
         viz = ["viz", "--robot-radius", f"{scenario.robot.radius_m:g}"]
