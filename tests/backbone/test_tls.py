@@ -3,6 +3,7 @@ clients exchange messages, a client without a valid certificate is refused."""
 import datetime as dt
 import ipaddress
 import json
+import subprocess
 import threading
 
 import pytest
@@ -97,7 +98,10 @@ def client_config(path, files, who, port):
 def test_mutual_tls_passes_messages_and_refuses_bad_clients(pki):
     tmp, files = pki
     port = free_port()
-    router = spawn(["router", "--zenoh-config", router_config(tmp / "router.json5", files, port)])
+    # Output to a file, not a pipe nobody reads: refused handshakes can log more than a pipe holds.
+    router_log = open(tmp / "router.log", "wb")
+    router = spawn(["router", "--zenoh-config", router_config(tmp / "router.json5", files, port)],
+                   stdout=subprocess.DEVNULL, stderr=router_log)
     try:
         wait_port(port)
         alice = Node("controller", BusOptions(zenoh_config=client_config(tmp / "alice.json5", files, "alice", port)))
@@ -124,4 +128,4 @@ def test_mutual_tls_passes_messages_and_refuses_bad_clients(pki):
         # TLS router needed the SIGKILL after refused handshakes, so report it instead of failing.
         if stop(router, timeout_s=20) != 0:
             import warnings
-            warnings.warn("TLS router did not exit on SIGINT: " + router.stderr.read().decode(errors="replace")[-1500:])
+            warnings.warn("TLS router did not exit on SIGINT: " + (tmp / "router.log").read_text(errors="replace")[-1500:])
