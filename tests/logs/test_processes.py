@@ -46,8 +46,15 @@ def test_recorder_counts_match_and_sigint_finishes_the_file(router, bus, tmp_pat
     latched = node.raw_publisher("map", latched=True)
     latched.put(map_bytes())
     pubs = _publishers(node)
+    # One message per key first, seen in the file: then the route to the recorder is
+    # established end to end (matching alone was seen to lose a first burst under CI load).
+    pubs["scan"].put(scan_bytes(0.0))
+    pubs["odom"].put(odom_bytes(0.0))
+    pubs["not/in/the/table"].put(b"x0")
+    first = {"scan": 1, "odom": 1, "not/in/the/table": 1, "map": 1}
+    assert _wait_recorded(path, first) == first
     n = 300
-    for k in range(n):
+    for k in range(1, n):
         pubs["scan"].put(scan_bytes(k * 0.1))
         pubs["odom"].put(odom_bytes(k * 0.1))
         pubs["not/in/the/table"].put(b"x%d" % k)
