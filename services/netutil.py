@@ -1,7 +1,10 @@
-"""Loopback helpers shared by the launcher, the benches and the tests."""
+"""Loopback and child-process helpers shared by the launcher, the benches and the tests."""
 from __future__ import annotations
 
+import os
+import signal
 import socket
+import subprocess
 import time
 
 
@@ -22,3 +25,19 @@ def wait_port(port: int, timeout_s: float = 10.0) -> None:
         except OSError:
             time.sleep(0.02)
     raise TimeoutError(f"nothing listens on 127.0.0.1:{port} after {timeout_s} s")
+
+
+def stop_process_group(proc: subprocess.Popen, timeout_s: float = 10.0) -> int:
+    """SIGINT a child started with start_new_session=True, SIGKILL its group if it has not exited
+    within timeout_s; its exit code."""
+    if proc.poll() is None:
+        try:
+            os.killpg(proc.pid, signal.SIGINT)
+        except ProcessLookupError:
+            pass
+        try:
+            proc.wait(timeout_s)
+        except subprocess.TimeoutExpired:
+            os.killpg(proc.pid, signal.SIGKILL)
+            proc.wait()
+    return proc.returncode

@@ -10,7 +10,7 @@ import sys
 import time
 from pathlib import Path
 
-from services.netutil import free_port, wait_port  # noqa: F401  (re-exported for tests)
+from services.netutil import free_port, stop_process_group, wait_port  # noqa: F401  (re-exported)
 
 REPO = Path(__file__).resolve().parent.parent
 
@@ -34,18 +34,7 @@ def spawn(args: list[str], endpoint: str | None = None, env: dict | None = None,
 
 def stop(proc: subprocess.Popen, timeout_s: float = 10.0) -> int:
     """SIGINT the process group, SIGKILL it if it has not exited within timeout_s; the exit code."""
-    if proc.poll() is None:
-        try:
-            os.killpg(proc.pid, signal.SIGINT)
-        except ProcessLookupError:
-            pass
-        try:
-            proc.wait(timeout_s)
-        except subprocess.TimeoutExpired:
-            os.killpg(proc.pid, signal.SIGKILL)
-            proc.wait()
-    return proc.returncode
-
+    return stop_process_group(proc, timeout_s)
 
 def kill(proc: subprocess.Popen) -> None:
     try:

@@ -12,14 +12,13 @@ with and without the recorder subscribed to everything.
 from __future__ import annotations
 
 import os
-import signal
 import subprocess
 import sys
 import tempfile
 import time
 
 from services.bench.report import percentiles
-from services.netutil import free_port, wait_port
+from services.netutil import free_port, stop_process_group, wait_port
 
 PUBLISHER = r"""
 import sys, time, numpy as np, zenoh
@@ -59,17 +58,6 @@ def _spawn(args: list[str], **kw) -> subprocess.Popen:
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, **kw)
 
 
-def _stop(proc: subprocess.Popen, timeout_s: float = 15.0) -> int:
-    if proc.poll() is None:
-        os.killpg(proc.pid, signal.SIGINT)
-        try:
-            proc.wait(timeout_s)
-        except subprocess.TimeoutExpired:
-            os.killpg(proc.pid, signal.SIGKILL)
-            proc.wait()
-    return proc.returncode
-
-
 def _recorded(path: str, n: int, timeout_s: float) -> int:
     from services.logs.reader import read_log
     deadline = time.monotonic() + timeout_s
@@ -93,7 +81,7 @@ def throughput(endpoint: str, n: int, folder: str) -> dict:
     out, err = pub.communicate(timeout=120)
     size, send_s = out.split()
     _recorded(path, n, timeout_s=30.0)
-    rc = _stop(rec)
+    rc = stop_process_group(rec)
     log = read_log(path, keys=["scan"])
     times = [m.log_time_ns for m in log.messages]
     span = (max(times) - min(times)) * 1e-9 if len(times) > 1 else float("nan")
@@ -136,9 +124,9 @@ def latency(endpoint: str, n: int, with_recorder: bool, folder: str) -> dict:
     finally:
         node.close()
         pong.stdin.close()
-        _stop(pong)
+        stop_process_group(pong)
         if rec is not None:
-            _stop(rec)
+            stop_process_group(rec)
     return percentiles(samples)
 
 
@@ -164,5 +152,5 @@ def measure(quick: bool) -> list[dict]:
                 rows.append({"metric": f"bus latency (ping/pong RTT/2), {name}", "median": p["median"],
                              "p99": p["p99"], "unit": "µs", "note": f"n={p['n']}, 720 B via the router"})
     finally:
-        _stop(router)
+        stop_process_group(router)
     return rows
