@@ -10,7 +10,7 @@ from typing import Iterable, Sequence
 
 import numpy as np
 
-from schemas.codec import msg_class
+from wolfnav.schemas.codec import msg_class
 
 Time = msg_class("builtin_interfaces/msg/Time")
 Duration = msg_class("builtin_interfaces/msg/Duration")

@@ -9,24 +9,24 @@ import argparse
 import importlib
 import sys
 
-from services.errors import InputError, JobFailed
+from wolfnav.errors import InputError, JobFailed
 
 # name -> (module, one-line help). The order is the order of `wolfnav --help`.
 COMMANDS: dict[str, tuple[str, str]] = {
-    "run": ("services.launcher.cli", "start every service, drive the robot to the goal, print a summary"),
-    "plan": ("services.planner.plan_cli", "one offline global plan on a scenario's static map (no bus)"),
-    "replay": ("services.replay.cli", "publish a recording back onto the bus with its original timing"),
-    "report": ("services.report.cli", "metrics of a run from its recording alone"),
-    "view": ("services.viz.view_cli", "convert a recording to a Rerun recording, or open the viewer"),
-    "bench": ("services.bench.cli", "reproduction and performance suites"),
-    "scenarios": ("sim2d.scenarios_cli", "list packaged scenarios"),
-    "sim": ("sim2d.node", "service: the pymunk world, robot base and lidar"),
-    "mapserver": ("services.mapserver.node", "service: publishes the static map"),
-    "planner": ("services.planner.node", "service: GSGWO/GWO/PSO global planner"),
-    "controller": ("services.controller.node", "service: IDWA/DWA local controller"),
-    "recorder": ("services.recorder.node", "service: writes every message to MCAP"),
-    "viz": ("services.viz.node", "service: live Rerun visualisation"),
-    "router": ("services.bus.router", "service: a zenoh router for multi-host setups"),
+    "run": ("wolfnav.launcher.cli", "start every service, drive the robot to the goal, print a summary"),
+    "plan": ("wolfnav.planner.plan_cli", "one offline global plan on a scenario's static map (no bus)"),
+    "replay": ("wolfnav.replay.cli", "publish a recording back onto the bus with its original timing"),
+    "report": ("wolfnav.report.cli", "metrics of a run from its recording alone"),
+    "view": ("wolfnav.viz.view_cli", "convert a recording to a Rerun recording, or open the viewer"),
+    "bench": ("wolfnav.bench.cli", "reproduction and performance suites"),
+    "scenarios": ("wolfnav.sim2d.scenarios_cli", "list packaged scenarios"),
+    "sim": ("wolfnav.sim2d.node", "service: the pymunk world, robot base and lidar"),
+    "mapserver": ("wolfnav.mapserver.node", "service: publishes the static map"),
+    "planner": ("wolfnav.planner.node", "service: GSGWO/GWO/PSO global planner"),
+    "controller": ("wolfnav.controller.node", "service: IDWA/DWA local controller"),
+    "recorder": ("wolfnav.recorder.node", "service: writes every message to MCAP"),
+    "viz": ("wolfnav.viz.node", "service: live Rerun visualisation"),
+    "router": ("wolfnav.bus.router", "service: a zenoh router for multi-host setups"),
 }
 
 
@@ -39,11 +39,16 @@ def _top_parser() -> argparse.ArgumentParser:
         + "\n\nRun `wolfnav COMMAND --help` for a command's options.",
     )
     p.add_argument("command", nargs="?", help="one of the commands below")
+    p.add_argument("-V", "--version", action="store_true", help="print the version and exit")
     return p
 
 
 def main(argv: list[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
+    if argv and argv[0] in ("-V", "--version"):
+        from wolfnav import __version__
+        print(f"wolfnav {__version__}")
+        return 0
     if not argv or argv[0] in ("-h", "--help") or argv[0] not in COMMANDS:
         parser = _top_parser()
         if argv and argv[0] not in ("-h", "--help"):

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from sim2d.model import Obstacle
+from wolfnav.sim2d.model import Obstacle
 
 
 def circle_sdf(points: np.ndarray, center, radius_m: float) -> np.ndarray:

@@ -32,9 +32,9 @@ import math
 
 import numpy as np
 
-from schemas import messages as m
-from schemas.codec import msg_class
-from sim2d.world import Sim
+from wolfnav.schemas import messages as m
+from wolfnav.schemas.codec import msg_class
+from wolfnav.sim2d.world import Sim
 
 SimStatus = msg_class("wolfnav_msgs/msg/SimStatus")
 

@@ -19,7 +19,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from sim2d.model import Lidar
+from wolfnav.sim2d.model import Lidar
 
 
 @dataclass(frozen=True)

@@ -1,6 +1,6 @@
 """The scenario model: plain dataclasses, SI units, angles in radians (CONTRACT §5).
 
-`sim2d.scenario` loads and validates TOML into these; everything else (world, map server,
+`wolfnav.sim2d.scenario` loads and validates TOML into these; everything else (world, map server,
 planner, launcher) reads only these types, never the TOML.
 """
 from __future__ import annotations

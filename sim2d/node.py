@@ -1,7 +1,7 @@
 """`wolfnav sim SCENARIO`: the simulator as a bus service.
 
 A thin node: it opens the session, declares what services/topics.py lets `sim` publish and
-subscribe, hands every event to sim2d.handler.SimHandler, publishes what the handler returns and
+subscribe, hands every event to wolfnav.sim2d.handler.SimHandler, publishes what the handler returns and
 paces the 0.01 s physics steps against the wall clock:
 
     --rate R > 0   step k runs at wall time start + k · 0.01 / R; if the node falls more than
@@ -16,13 +16,13 @@ import logging
 import math
 import time
 
-from services import topics
-from services.bus.node import Node
-from services.bus.service import add_service_arguments, run_service
-from services.errors import InputError
-from sim2d.handler import SimHandler
-from sim2d.scenario import DEFAULT_SCENARIO, load_scenario
-from sim2d.world import Sim
+from wolfnav import topics
+from wolfnav.bus.node import Node
+from wolfnav.bus.service import add_service_arguments, run_service
+from wolfnav.errors import InputError
+from wolfnav.sim2d.handler import SimHandler
+from wolfnav.sim2d.scenario import DEFAULT_SCENARIO, load_scenario
+from wolfnav.sim2d.world import Sim
 
 log = logging.getLogger("wolfnav.sim")
 

@@ -1,4 +1,4 @@
-"""Scenario files (CONTRACT §5): TOML in, validated `sim2d.model.Scenario` out.
+"""Scenario files (CONTRACT §5): TOML in, validated `wolfnav.sim2d.model.Scenario` out.
 
     load_scenario("paper-s2")          # a packaged name: sim2d/scenarios/paper-s2.toml
     load_scenario("my/world.toml")     # or a path
@@ -29,10 +29,10 @@ from pathlib import Path
 
 import numpy as np
 
-from services.errors import InputError
-from sim2d.geometry import bounds_clearance, obstacle_sdf
-from sim2d.model import Lidar, Obstacle, Robot, RobotLimits, Scenario
-from sim2d.motion import obstacle_position
+from wolfnav.errors import InputError
+from wolfnav.sim2d.geometry import bounds_clearance, obstacle_sdf
+from wolfnav.sim2d.model import Lidar, Obstacle, Robot, RobotLimits, Scenario
+from wolfnav.sim2d.motion import obstacle_position
 
 SCENARIO_DIR = Path(__file__).resolve().parent / "scenarios"
 DEFAULT_SCENARIO = "paper-s2"

@@ -3,16 +3,16 @@
     sim = Sim(load_scenario("paper-s2"), seed=1)
     sim.set_command(0.5, 0.1)      # cmd_vel, at sim time sim.t
     sim.advance(0.1)               # ten physics steps of STEP_S = 0.01 s
-    ranges = sim.scan()            # LaserScan ranges (see sim2d.lidar for the conventions)
+    ranges = sim.scan()            # LaserScan ranges (see wolfnav.sim2d.lidar for the conventions)
 
 Time is explicit: `sim.t` is steps · STEP_S, advanced only by `step`/`advance`; nothing here
 reads the wall clock, and the only randomness (lidar noise) comes from a Generator seeded with
 `seed`. Two runs with the same scenario, seed and command sequence give bit-identical poses.
 
 How motion and physics split: pymunk does not integrate anything. Each step the base turns the
-command into (v, ω) (sim2d.base), the pose advances by the exact unicycle arc (formula 21 with
-vy = 0, sim2d.motion.unicycle_step), moving obstacles are placed where CONTRACT §5 puts them at
-the new t (sim2d.motion.obstacle_position), and the robot and the obstacles are kinematic bodies
+command into (v, ω) (wolfnav.sim2d.base), the pose advances by the exact unicycle arc (formula 21 with
+vy = 0, wolfnav.sim2d.motion.unicycle_step), moving obstacles are placed where CONTRACT §5 puts them at
+the new t (wolfnav.sim2d.motion.obstacle_position), and the robot and the obstacles are kinematic bodies
 set to those poses. pymunk's step then only finds contacts: a contact that begins between the robot
 and an obstacle or a wall is a collision (counted, with its time and what was hit). Robots pass
 through what they hit, as the log of a real crash would not; the run's verdict is the count.
@@ -25,11 +25,11 @@ from typing import NamedTuple
 import numpy as np
 import pymunk
 
-from sim2d.base import DiffDriveBase
-from sim2d.geometry import bounds_clearance, obstacle_sdf
-from sim2d.lidar import LidarModel, Shapes
-from sim2d.model import Obstacle, Scenario
-from sim2d.motion import obstacle_position, unicycle_step
+from wolfnav.sim2d.base import DiffDriveBase
+from wolfnav.sim2d.geometry import bounds_clearance, obstacle_sdf
+from wolfnav.sim2d.lidar import LidarModel, Shapes
+from wolfnav.sim2d.model import Obstacle, Scenario
+from wolfnav.sim2d.motion import obstacle_position, unicycle_step
 
 STEP_S = 0.01  # physics step [s]: fixed, so that runs are reproducible at any --rate
 

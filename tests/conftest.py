@@ -20,7 +20,7 @@ def bus(router):
     bus("controller") -> Node acting as that service (strict table rules),
     bus("test", strict=False) -> a Node free to use any key.
     """
-    from services.bus import BusOptions, Node
+    from wolfnav.bus import BusOptions, Node
 
     nodes = []
 

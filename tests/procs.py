@@ -10,13 +10,13 @@ import sys
 import time
 from pathlib import Path
 
-from services.netutil import free_port, stop_process_group, wait_port  # noqa: F401  (re-exported)
+from wolfnav.netutil import free_port, stop_process_group, wait_port  # noqa: F401  (re-exported)
 
 REPO = Path(__file__).resolve().parent.parent
 
 
 def wolfnav_cmd(*args: str) -> list[str]:
-    return [sys.executable, "-m", "services.cli", *args]
+    return [sys.executable, "-m", "wolfnav.cli", *args]
 
 
 def spawn(args: list[str], endpoint: str | None = None, env: dict | None = None, **kw) -> subprocess.Popen:

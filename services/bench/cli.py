@@ -1,7 +1,7 @@
 """`wolfnav bench SUITE`: reproduction suites (functions, planning, dynamic) and `perf`.
 
-A suite is a module `services.bench.<suite>` with `add_arguments(parser)` and
-`main(args) -> int`. The perf suite gathers parts: modules `services.bench.perf_<part>` each with
+A suite is a module `wolfnav.bench.<suite>` with `add_arguments(parser)` and
+`main(args) -> int`. The perf suite gathers parts: modules `wolfnav.bench.perf_<part>` each with
 `measure(quick: bool) -> list[dict]` (rows: name, value, unit, and median/p99 where they apply).
 """
 from __future__ import annotations
@@ -22,9 +22,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     for name, help_text in SUITES.items():
         sp = sub.add_parser(name, help=help_text, description=help_text)
         try:
-            module = importlib.import_module(f"services.bench.{name}")
+            module = importlib.import_module(f"wolfnav.bench.{name}")
         except ModuleNotFoundError as exc:
-            if exc.name != f"services.bench.{name}":
+            if exc.name != f"wolfnav.bench.{name}":
                 raise
             sp.set_defaults(_module=None)
             continue

@@ -40,8 +40,8 @@ from pathlib import Path
 
 import numpy as np
 
-from services.bench.report import Progress, print_table, write_json
-from services.bench.runs import RunSpec, run_many
+from wolfnav.bench.report import Progress, print_table, write_json
+from wolfnav.bench.runs import RunSpec, run_many
 
 METHODS = {  # name -> (controller, extra run flags)
     "dwa": ("dwa", ()),
@@ -71,7 +71,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def parse_counts(text: str) -> list[int]:
-    from services.errors import InputError
+    from wolfnav.errors import InputError
 
     try:
         counts = sorted({int(c) for c in text.split(",") if c.strip()})
@@ -83,7 +83,7 @@ def parse_counts(text: str) -> list[int]:
 
 
 def parse_methods(text: str) -> list[str]:
-    from services.errors import InputError
+    from wolfnav.errors import InputError
 
     methods = [m.strip() for m in text.split(",") if m.strip()]
     bad = [m for m in methods if m not in METHODS]
@@ -104,7 +104,7 @@ def scenario_for(count: int, folder: Path) -> str:
 
 def static_toml() -> str:
     """paper-s2's file without its moving obstacle(s): the same text, block by block."""
-    from sim2d.scenario import scenario_path
+    from wolfnav.sim2d.scenario import scenario_path
 
     head, *blocks = scenario_path("paper-s2").read_text().split("[[obstacle]]")
     head = head.replace('name = "paper-s2"', f'name = "{STATIC_NAME}"', 1)
@@ -178,9 +178,9 @@ def plot_trajectories(path: Path, scenario, method: str, results: list[tuple[Run
     """Fig. 9 for one method: the map, moving obstacles' tracks over the longest run, each seed's path."""
     from matplotlib import patches
 
-    from services.logs.reader import read_log
-    from schemas import messages as m
-    from sim2d.motion import obstacle_position
+    from wolfnav.logs.reader import read_log
+    from wolfnav.schemas import messages as m
+    from wolfnav.sim2d.motion import obstacle_position
 
     plt = _pyplot()
     fig, ax = plt.subplots(figsize=(6.5, 6.5))
@@ -229,8 +229,8 @@ def _pyplot():
 
 
 def main(args: argparse.Namespace) -> int:
-    from services.errors import InputError
-    from sim2d.scenario import load_scenario
+    from wolfnav.errors import InputError
+    from wolfnav.sim2d.scenario import load_scenario
 
     counts, methods = parse_counts(args.counts), parse_methods(args.methods)
     if args.seeds < 1:

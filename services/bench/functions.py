@@ -15,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
-from services.bench.report import Progress, print_table, write_json
+from wolfnav.bench.report import Progress, print_table, write_json
 
 ALGORITHMS = ("gwo", "gwo1", "gwo2", "gsgwo-paper", "gsgwo", "pso")  # gsgwo-paper: Smax 20; gsgwo: Smax 10
 EQUAL_EVALS = "gwo=evals"  # GWO at gsgwo's evaluation count, run by run
@@ -52,8 +52,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 def run_table(keys, runs: int, iterations: int, population: int, shifted: bool = False) -> dict:
     """{function: {algorithm: {"costs": [...], "curve": mean curve, "evals": mean evaluations}}}; the
     algorithms are ALGORITHMS and EQUAL_EVALS (GWO with run r of gsgwo's evaluations)."""
-    from services.planner import testfunctions
-    from services.planner.optimizers import optimize
+    from wolfnav.planner import testfunctions
+    from wolfnav.planner.optimizers import optimize
 
     out: dict = {}
     bar = Progress(len(keys) * runs * (len(ALGORITHMS) + 1), "functions")
@@ -87,7 +87,7 @@ def plot_factor(path: Path, iterations: int) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from services.planner.optimizers import linear_factor, sigmoid_factor
+    from wolfnav.planner.optimizers import linear_factor, sigmoid_factor
 
     k = np.arange(iterations + 1)
     fig, ax = plt.subplots(figsize=(6, 4))
@@ -106,7 +106,7 @@ def plot_curves(path: Path, table: dict) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from services.planner.testfunctions import FUNCTIONS
+    from wolfnav.planner.testfunctions import FUNCTIONS
 
     keys = list(table)
     cols = min(4, len(keys))
@@ -129,8 +129,8 @@ def plot_curves(path: Path, table: dict) -> None:
 
 
 def main(args: argparse.Namespace) -> int:
-    from services.errors import InputError
-    from services.planner.testfunctions import FUNCTIONS
+    from wolfnav.errors import InputError
+    from wolfnav.planner.testfunctions import FUNCTIONS
 
     keys = [k.strip() for k in args.functions.split(",") if k.strip()]
     for k in keys:

@@ -5,8 +5,8 @@ import argparse
 import importlib
 import pkgutil
 
-import services.bench as bench_pkg
-from services.bench.report import print_table, write_json, machine_info
+import wolfnav.bench as bench_pkg
+from wolfnav.bench.report import print_table, write_json, machine_info
 
 COLUMNS = ["part", "metric", "median", "p99", "value", "unit", "target", "note"]
 
@@ -26,7 +26,7 @@ def main(args: argparse.Namespace) -> int:
     rows: list[dict] = []
     chosen = [p for p in parts() if not args.only or p in args.only]
     for part in chosen:
-        module = importlib.import_module(f"services.bench.perf_{part}")
+        module = importlib.import_module(f"wolfnav.bench.perf_{part}")
         for row in module.measure(quick=args.quick):
             rows.append({"part": part, **row})
     m = machine_info()

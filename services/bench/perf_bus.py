@@ -1,7 +1,7 @@
 """Perf part `bus`: publish-to-receive latency between two OS processes for a LaserScan-sized payload.
 
 The publisher (this process) stamps each payload with time.monotonic_ns(), which is the same
-clock in every process on Linux; the receiver process (services.bus.probe latency) subtracts.
+clock in every process on Linux; the receiver process (wolfnav.bus.probe latency) subtracts.
 Both peers connect to a router on a free loopback port; gossip lets them link directly.
 """
 from __future__ import annotations
@@ -14,8 +14,8 @@ import sys
 import threading
 import time
 
-from services.bus import BusOptions, Node
-from services.netutil import free_port
+from wolfnav.bus import BusOptions, Node
+from wolfnav.netutil import free_port
 
 PAYLOAD_BYTES = 1504  # a 360-beam LaserScan in CDR
 
@@ -26,7 +26,7 @@ def latency(count: int, period_s: float = 0.0005) -> dict:
     env = dict(os.environ, WOLFNAV_CONNECT=endpoint)
     env.pop("WOLFNAV_LISTEN", None)
     router = Node("bench-router", BusOptions(listen=[endpoint], mode="router"), strict=False, token=False)
-    receiver = subprocess.Popen([sys.executable, "-m", "services.bus.probe", "latency", "--count", str(count)],
+    receiver = subprocess.Popen([sys.executable, "-m", "wolfnav.bus.probe", "latency", "--count", str(count)],
                                 env=env, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True)
     sender = Node("bench-ping", BusOptions(connect=[endpoint]), strict=False)
     try:

@@ -5,9 +5,9 @@ import time
 
 import numpy as np
 
-from schemas import codec, messages as m
-from services.bench.report import percentiles
-from services.bus.probe import sample_message
+from wolfnav.schemas import codec, messages as m
+from wolfnav.bench.report import percentiles
+from wolfnav.bus.probe import sample_message
 
 KEYS = ["clock", "odom", "scan", "cmd_vel", "map", "goal_pose", "plan", "sim/obstacles"]
 TARGET_US = {"sensor_msgs/msg/LaserScan": 20.0}
@@ -23,7 +23,7 @@ def _timed(fn, n: int) -> list[float]:
 
 
 def measure(quick: bool = False) -> list[dict]:
-    from services import topics
+    from wolfnav import topics
 
     n = 300 if quick else 5000
     rows = []

@@ -10,8 +10,8 @@ import time
 
 import numpy as np
 
-from services.bench.report import percentiles
-from services.controller import ControllerConfig, Input, Scan, make_controller
+from wolfnav.bench.report import percentiles
+from wolfnav.controller import ControllerConfig, Input, Scan, make_controller
 
 TARGET_P99_MS = 5.0
 

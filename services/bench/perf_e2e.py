@@ -7,7 +7,7 @@
   seconds from log_time (one recorder, one clock). Whether the run reached its goal is in the note.
 - Scan-to-cmd_vel latency at real time (`--rate 1`), across processes: for each scan, the log_time
   of the cmd_vel that carries its stamp minus the scan's log_time (both received by the recorder
-  process, so one clock; services.report.metrics computes it). The sim's publish and the recorder's
+  process, so one clock; wolfnav.report.metrics computes it). The sim's publish and the recorder's
   receive add the same bus hop to both ends, so the difference is controller plus two bus hops.
 
 quick=True: the RTF on paper-s2 alone and the latency over the first 8 sim seconds of paper-s2.
@@ -19,7 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
-from services.bench.runs import RunSpec, run_one
+from wolfnav.bench.runs import RunSpec, run_one
 
 QUICK_SCENARIOS = ("paper-s2",)
 LATENCY_SCENARIO = "paper-s2"
@@ -27,7 +27,7 @@ LATENCY_SCENARIO = "paper-s2"
 
 def driving_phase(log) -> tuple[float, float, int]:
     """(sim seconds, wall seconds, odoms) of the driving phase of a recording (see the module doc)."""
-    from schemas import messages as m
+    from wolfnav.schemas import messages as m
 
     odoms = [(m.to_sec(o.header.stamp), msg.log_time_ns) for msg, o in log.decoded("odom")]
     if len(odoms) < 2:
@@ -39,7 +39,7 @@ def driving_phase(log) -> tuple[float, float, int]:
 
 
 def real_time_factor(scenario: str, folder: Path) -> dict:
-    from services.logs.reader import read_log
+    from wolfnav.logs.reader import read_log
 
     spec = RunSpec(scenario, rate=0.0, record=str(folder / f"rtf-{Path(scenario).stem}.mcap"))
     summary = run_one(spec)
@@ -52,8 +52,8 @@ def real_time_factor(scenario: str, folder: Path) -> dict:
 
 
 def control_latency(scenario: str, timeout_s: float | None, folder: Path) -> dict:
-    from services.logs.reader import read_log
-    from services.report.metrics import run_metrics
+    from wolfnav.logs.reader import read_log
+    from wolfnav.report.metrics import run_metrics
 
     spec = RunSpec(scenario, rate=1.0, timeout_s=timeout_s or 120.0, record=str(folder / "latency.mcap"))
     summary = run_one(spec)
@@ -68,7 +68,7 @@ def control_latency(scenario: str, timeout_s: float | None, folder: Path) -> dic
 
 
 def measure(quick: bool) -> list[dict]:
-    from sim2d.scenario import list_scenarios
+    from wolfnav.sim2d.scenario import list_scenarios
 
     scenarios = QUICK_SCENARIOS if quick else tuple(name for name, _ in list_scenarios())
     with tempfile.TemporaryDirectory(prefix="wolfnav-e2e-") as tmp:
@@ -79,6 +79,6 @@ def measure(quick: bool) -> list[dict]:
 
 
 if __name__ == "__main__":
-    from services.bench.report import print_table
+    from wolfnav.bench.report import print_table
 
     print_table(measure(quick=False), ["metric", "median", "p99", "value", "unit", "target", "note"])

@@ -17,14 +17,14 @@ import subprocess
 import sys
 import time
 
-from services.bench.report import percentiles
+from wolfnav.bench.report import percentiles
 
 
 def measure(quick: bool) -> list[dict]:
-    from services.mapserver.raster import rasterize
-    from services.planner import pathcost
-    from services.planner.core import PlannerConfig, create_plan
-    from sim2d.scenario import load_scenario
+    from wolfnav.mapserver.raster import rasterize
+    from wolfnav.planner import pathcost
+    from wolfnav.planner.core import PlannerConfig, create_plan
+    from wolfnav.sim2d.scenario import load_scenario
 
     scenario = load_scenario("paper-s1")
     grid = rasterize(scenario, 0.05)
@@ -64,9 +64,9 @@ def measure(quick: bool) -> list[dict]:
 
 
 _FRESH = """
-from services.mapserver.raster import rasterize
-from services.planner.core import PlannerConfig, create_plan
-from sim2d.scenario import load_scenario
+from wolfnav.mapserver.raster import rasterize
+from wolfnav.planner.core import PlannerConfig, create_plan
+from wolfnav.sim2d.scenario import load_scenario
 sc = load_scenario("paper-s1")
 create_plan(rasterize(sc, 0.05), sc.robot.start, sc.robot.goal, "gsgwo", 0, PlannerConfig(robot_radius_m=sc.robot.radius_m))
 """

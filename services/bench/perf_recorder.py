@@ -17,14 +17,14 @@ import sys
 import tempfile
 import time
 
-from services.bench.report import percentiles
-from services.netutil import free_port, stop_process_group, wait_port
+from wolfnav.bench.report import percentiles
+from wolfnav.netutil import free_port, stop_process_group, wait_port
 
 PUBLISHER = r"""
 import sys, time, numpy as np, zenoh
-from schemas import codec, messages as m
-from services.bus import BusOptions
-from services.bus.node import Node
+from wolfnav.schemas import codec, messages as m
+from wolfnav.bus import BusOptions
+from wolfnav.bus.node import Node
 ep, n = sys.argv[1], int(sys.argv[2])
 node = Node("bench-pub", BusOptions(connect=[ep]), strict=False)
 pub = node.session.declare_publisher("scan", congestion_control=zenoh.CongestionControl.BLOCK)
@@ -40,8 +40,8 @@ node.close()
 
 PONGER = r"""
 import sys, zenoh
-from services.bus import BusOptions
-from services.bus.node import Node
+from wolfnav.bus import BusOptions
+from wolfnav.bus.node import Node
 node = Node("bench-pong", BusOptions(connect=[sys.argv[1]]), strict=False)
 pub = node.session.declare_publisher("bench/pong", express=True)
 sub = node.session.declare_subscriber("bench/ping", lambda s: pub.put(s.payload.to_bytes()))
@@ -59,7 +59,7 @@ def _spawn(args: list[str], **kw) -> subprocess.Popen:
 
 
 def _recorded(path: str, n: int, timeout_s: float) -> int:
-    from services.logs.reader import read_log
+    from wolfnav.logs.reader import read_log
     deadline = time.monotonic() + timeout_s
     got = 0
     while time.monotonic() < deadline:
@@ -74,9 +74,9 @@ def _recorded(path: str, n: int, timeout_s: float) -> int:
 
 
 def throughput(endpoint: str, n: int, folder: str) -> dict:
-    from services.logs.reader import read_log
+    from wolfnav.logs.reader import read_log
     path = os.path.join(folder, "throughput.mcap")
-    rec = _spawn(["-m", "services.cli", "recorder", "-o", path, "--connect", endpoint])
+    rec = _spawn(["-m", "wolfnav.cli", "recorder", "-o", path, "--connect", endpoint])
     pub = _spawn(["-c", PUBLISHER, endpoint, str(n)])
     out, err = pub.communicate(timeout=120)
     size, send_s = out.split()
@@ -90,9 +90,9 @@ def throughput(endpoint: str, n: int, folder: str) -> dict:
 
 
 def latency(endpoint: str, n: int, with_recorder: bool, folder: str) -> dict:
-    from services.bus import BusOptions
-    from services.bus.node import Node
-    rec = _spawn(["-m", "services.cli", "recorder", "-o", os.path.join(folder, "latency.mcap"),
+    from wolfnav.bus import BusOptions
+    from wolfnav.bus.node import Node
+    rec = _spawn(["-m", "wolfnav.cli", "recorder", "-o", os.path.join(folder, "latency.mcap"),
                   "--connect", endpoint]) if with_recorder else None
     pong = _spawn(["-c", PONGER, endpoint], stdin=subprocess.PIPE)
     pong.stdout.readline()
@@ -133,7 +133,7 @@ def latency(endpoint: str, n: int, with_recorder: bool, folder: str) -> dict:
 def measure(quick: bool) -> list[dict]:
     port = free_port()
     endpoint = f"tcp/127.0.0.1:{port}"
-    router = _spawn(["-m", "services.cli", "router", "--listen", endpoint])
+    router = _spawn(["-m", "wolfnav.cli", "router", "--listen", endpoint])
     rows = []
     try:
         wait_port(port)

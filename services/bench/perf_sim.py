@@ -11,10 +11,10 @@ import time
 
 import numpy as np
 
-from services.bench.report import percentiles
-from sim2d.model import Obstacle, Robot, Scenario
-from sim2d.scenario import load_scenario
-from sim2d.world import STEP_S, Sim
+from wolfnav.bench.report import percentiles
+from wolfnav.sim2d.model import Obstacle, Robot, Scenario
+from wolfnav.sim2d.scenario import load_scenario
+from wolfnav.sim2d.world import STEP_S, Sim
 
 
 def twenty_obstacles() -> Scenario:

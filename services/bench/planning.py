@@ -13,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
-from services.bench.report import Progress, print_table, write_json
+from wolfnav.bench.report import Progress, print_table, write_json
 
 PAPER_TABLE5 = {  # mean, best, worst, std of the path length [m]
     "gsgwo": (14.95, 14.50, 15.51, 0.62),
@@ -46,7 +46,7 @@ def summarise(lengths: list[float], shortest_m: float) -> dict:
 
 
 def run_planners(scenario, grid, planners, runs: int, config) -> dict[str, list]:
-    from services.planner.core import create_plan
+    from wolfnav.planner.core import create_plan
 
     results: dict[str, list] = {p: [] for p in planners}
     bar = Progress(len(planners) * runs, "planning")
@@ -87,11 +87,11 @@ def plot_paths(path: Path, scenario, grid, results: dict[str, list], shortest) -
 
 
 def main(args: argparse.Namespace) -> int:
-    from services.errors import InputError
-    from services.mapserver.raster import rasterize
-    from services.planner.core import PLANNERS, PlannerConfig
-    from services.planner.shortest import scenario_shortest_path
-    from sim2d.scenario import load_scenario
+    from wolfnav.errors import InputError
+    from wolfnav.mapserver.raster import rasterize
+    from wolfnav.planner.core import PLANNERS, PlannerConfig
+    from wolfnav.planner.shortest import scenario_shortest_path
+    from wolfnav.sim2d.scenario import load_scenario
 
     planners = [p.strip() for p in args.planners.split(",") if p.strip()]
     for p in planners:

@@ -37,7 +37,7 @@ class RunSpec:
     flags: tuple[str, ...] = field(default=())  # e.g. ("--no-adaptive-speed",)
 
     def argv(self) -> list[str]:
-        cmd = [sys.executable, "-m", "services.cli", "run", self.scenario, "--planner", self.planner,
+        cmd = [sys.executable, "-m", "wolfnav.cli", "run", self.scenario, "--planner", self.planner,
                "--controller", self.controller, "--seed", str(self.seed), "--rate", f"{self.rate:g}",
                "--timeout", f"{self.timeout_s:g}", "--json", "--quiet", *self.flags]
         cmd += ["--record", self.record] if self.record else ["--no-record"]

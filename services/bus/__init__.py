@@ -1,8 +1,8 @@
 """The bus: zenoh sessions, typed publishers and subscribers over the codec, liveliness.
 
-    from services.bus import BusOptions, Node, add_bus_arguments
+    from wolfnav.bus import BusOptions, Node, add_bus_arguments
 """
-from services.bus.config import BusOptions, add_bus_arguments, DEFAULT_ROUTER
-from services.bus.node import Node, Event, alive_key
+from wolfnav.bus.config import BusOptions, add_bus_arguments, DEFAULT_ROUTER
+from wolfnav.bus.node import Node, Event, alive_key
 
 __all__ = ["BusOptions", "add_bus_arguments", "DEFAULT_ROUTER", "Node", "Event", "alive_key"]

@@ -21,7 +21,7 @@ from dataclasses import dataclass, field
 
 import zenoh
 
-from services.errors import InputError
+from wolfnav.errors import InputError
 
 DEFAULT_ROUTER = "tcp/127.0.0.1:7447"
 DEFAULT_LISTEN = "tcp/127.0.0.1:0"

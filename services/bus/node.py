@@ -23,9 +23,9 @@ from typing import Any, Callable, Iterable
 import zenoh
 import zenoh.ext as zext
 
-from schemas import codec
-from services import topics
-from services.bus.config import BusOptions
+from wolfnav.schemas import codec
+from wolfnav import topics
+from wolfnav.bus.config import BusOptions
 
 log = logging.getLogger("wolfnav.bus")
 

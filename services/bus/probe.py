@@ -1,9 +1,9 @@
 """A small bus probe run as its own OS process by tests and `bench perf`:
 
-    python -m services.bus.probe pub --count N KEY...     typed sample messages on each KEY
-    python -m services.bus.probe echo                     answers every valid table message on echo/<key>
-    python -m services.bus.probe latency --count N        receives bench/ping, prints latency stats as JSON
-    python -m services.bus.probe hold SERVICE             holds SERVICE's liveliness token until killed
+    python -m wolfnav.bus.probe pub --count N KEY...     typed sample messages on each KEY
+    python -m wolfnav.bus.probe echo                     answers every valid table message on echo/<key>
+    python -m wolfnav.bus.probe latency --count N        receives bench/ping, prints latency stats as JSON
+    python -m wolfnav.bus.probe hold SERVICE             holds SERVICE's liveliness token until killed
 
 Bus options come from WOLFNAV_* variables. Each mode prints one JSON line when done.
 """
@@ -18,15 +18,15 @@ import time
 
 import numpy as np
 
-from schemas import codec
-from services import topics
-from services.bus import BusOptions, Node
-from services.bus.service import setup_logging
+from wolfnav.schemas import codec
+from wolfnav import topics
+from wolfnav.bus import BusOptions, Node
+from wolfnav.bus.service import setup_logging
 
 
 def sample_message(key: str, i: int = 0):
     """A plausible message of the key's table type (used for exchange and garbage tests)."""
-    from schemas import messages as m
+    from wolfnav.schemas import messages as m
 
     t = 0.1 * i
     typename = topics.type_of(key)
@@ -58,7 +58,7 @@ def sample_message(key: str, i: int = 0):
 
 def _default_instance(cls, typename: str, t: float):
     """Zero-filled instance of a custom type (wolfnav_msgs), built from its field definitions."""
-    from schemas import messages as m
+    from wolfnav.schemas import messages as m
 
     _, fields = codec.TYPESTORE.fielddefs[typename]
     kw = {}
@@ -142,7 +142,7 @@ def cmd_hold(args) -> dict:
 
 def main(argv=None) -> int:
     setup_logging("probe")
-    p = argparse.ArgumentParser(prog="python -m services.bus.probe")
+    p = argparse.ArgumentParser(prog="python -m wolfnav.bus.probe")
     sub = p.add_subparsers(dest="mode", required=True)
     sp = sub.add_parser("pub"); sp.add_argument("keys", nargs="+"); sp.add_argument("--count", type=int, default=10)
     sub.add_parser("echo")

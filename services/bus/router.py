@@ -6,8 +6,8 @@ from __future__ import annotations
 
 import argparse
 
-from services.bus.config import DEFAULT_ROUTER
-from services.bus.service import add_service_arguments, run_service
+from wolfnav.bus.config import DEFAULT_ROUTER
+from wolfnav.bus.service import add_service_arguments, run_service
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:

@@ -10,8 +10,8 @@ import signal
 import sys
 from typing import Callable
 
-from services.bus.config import BusOptions, add_bus_arguments
-from services.bus.node import Node
+from wolfnav.bus.config import BusOptions, add_bus_arguments
+from wolfnav.bus.node import Node
 
 
 CLOSE_TIMEOUT_S = 5.0

@@ -3,8 +3,8 @@
 `make_controller("idwa" | "dwa", config)` gives a `Controller`; `Controller.step(Input) -> Output`.
 The bus node (services/controller/node.py) turns messages into `Input` and `Output` into messages.
 """
-from services.controller.config import ControllerConfig
-from services.controller.core import CONTROLLERS, Controller, CriticScore, Input, Output, Scan, Status, make_controller
+from wolfnav.controller.config import ControllerConfig
+from wolfnav.controller.core import CONTROLLERS, Controller, CriticScore, Input, Output, Scan, Status, make_controller
 
 __all__ = ["CONTROLLERS", "Controller", "ControllerConfig", "CriticScore", "Input", "Output", "Scan", "Status",
            "make_controller"]

@@ -1,6 +1,6 @@
 """Controller configuration: one typed, validated dataclass; units in the names.
 
-Defaults follow the paper's Table 4 (through `sim2d.model.RobotLimits`) where it gives a value;
+Defaults follow the paper's Table 4 (through `wolfnav.sim2d.model.RobotLimits`) where it gives a value;
 every other value is ours and the README says why.
 """
 from __future__ import annotations
@@ -8,9 +8,9 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field, fields
 
-from services.errors import InputError
-from services.controller.tracking import TrackerConfig
-from sim2d.model import RobotLimits
+from wolfnav.errors import InputError
+from wolfnav.controller.tracking import TrackerConfig
+from wolfnav.sim2d.model import RobotLimits
 
 
 @dataclass(frozen=True)

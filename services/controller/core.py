@@ -18,11 +18,11 @@ from typing import Sequence
 
 import numpy as np
 
-from services.controller import critics as cr
-from services.controller import density, tracking, window
-from services.controller.config import ControllerConfig
-from services.controller.fusion import GlobalPath, LocalGoals, goal_reached
-from services.controller.recovery import ProgressMonitor, RotateRecovery, free_side
+from wolfnav.controller import critics as cr
+from wolfnav.controller import density, tracking, window
+from wolfnav.controller.config import ControllerConfig
+from wolfnav.controller.fusion import GlobalPath, LocalGoals, goal_reached
+from wolfnav.controller.recovery import ProgressMonitor, RotateRecovery, free_side
 
 
 class Status(str, enum.Enum):

@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from services.controller.fusion import GlobalPath
+from wolfnav.controller.fusion import GlobalPath
 
 
 @dataclass

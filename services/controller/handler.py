@@ -42,11 +42,11 @@ from typing import Any
 
 import numpy as np
 
-from schemas import messages as m
-from schemas.codec import msg_class
-from services.controller import density
-from services.controller.core import Controller, Input, Output, Scan, Status
-from services.planner.handler import STRAY_M, distance_to_polyline
+from wolfnav.schemas import messages as m
+from wolfnav.schemas.codec import msg_class
+from wolfnav.controller import density
+from wolfnav.controller.core import Controller, Input, Output, Scan, Status
+from wolfnav.planner.handler import STRAY_M, distance_to_polyline
 
 ControllerStatus = msg_class("wolfnav_msgs/msg/ControllerStatus")
 

@@ -17,13 +17,13 @@ import time
 from collections import deque
 from dataclasses import replace
 
-from services import topics
-from services.bus.node import Event, Node
-from services.bus.service import add_service_arguments, run_service
-from services.controller.config import ControllerConfig
-from services.controller.core import CONTROLLERS, make_controller
-from services.controller.handler import ControllerHandler
-from services.errors import InputError
+from wolfnav import topics
+from wolfnav.bus.node import Event, Node
+from wolfnav.bus.service import add_service_arguments, run_service
+from wolfnav.controller.config import ControllerConfig
+from wolfnav.controller.core import CONTROLLERS, make_controller
+from wolfnav.controller.handler import ControllerHandler
+from wolfnav.errors import InputError
 
 SERVICE = "controller"
 ODOM_WAIT_S = 0.05  # wall time a scan waits for the odom of its stamp
@@ -78,7 +78,7 @@ def make_config(args: argparse.Namespace) -> ControllerConfig:
         if args.robot_radius is not None or args.goal_tolerance is not None:
             raise InputError("give either --scenario or --robot-radius/--goal-tolerance, not both",
                              field="--scenario")
-        from sim2d.scenario import load_scenario  # raises InputError naming the file and field
+        from wolfnav.sim2d.scenario import load_scenario  # raises InputError naming the file and field
 
         robot = load_scenario(args.scenario).robot
         return replace(cfg, robot_radius_m=robot.radius_m, goal_tolerance_m=robot.goal_tolerance_m,

@@ -16,8 +16,8 @@ import math
 
 import numpy as np
 
-from services.controller.window import brake_command
-from sim2d.model import RobotLimits
+from wolfnav.controller.window import brake_command
+from wolfnav.sim2d.model import RobotLimits
 
 
 class ProgressMonitor:

@@ -22,8 +22,8 @@ from dataclasses import dataclass, field, fields
 
 import numpy as np
 
-from services.controller.density import Returns
-from services.errors import InputError
+from wolfnav.controller.density import Returns
+from wolfnav.errors import InputError
 
 
 @dataclass(frozen=True)

@@ -21,14 +21,14 @@ import sys
 import time
 from pathlib import Path
 
-from schemas import messages as m
-from services.bus import BusOptions, Node
-from services.bus.service import setup_logging
-from services.controller.node import add_variant_arguments, variant_flags
-from services.errors import InputError
-from services.launcher.monitor import RunMonitor
-from services.launcher.supervisor import ServiceProcess, stop_all
-from services.netutil import free_port
+from wolfnav.schemas import messages as m
+from wolfnav.bus import BusOptions, Node
+from wolfnav.bus.service import setup_logging
+from wolfnav.controller.node import add_variant_arguments, variant_flags
+from wolfnav.errors import InputError
+from wolfnav.launcher.monitor import RunMonitor
+from wolfnav.launcher.supervisor import ServiceProcess, stop_all
+from wolfnav.netutil import free_port
 
 STARTUP_TIMEOUT_S = 60.0  # wall seconds for every service to show its liveliness token
 STALL_TIMEOUT_S = 30.0  # wall seconds without sim/status before the run counts as stalled
@@ -117,7 +117,7 @@ class _Progress:
 
 
 def main(args: argparse.Namespace) -> int:
-    from sim2d.scenario import load_scenario, resolve
+    from wolfnav.sim2d.scenario import load_scenario, resolve
 
     _validate(args)
     scenario = load_scenario(args.scenario)  # InputError -> exit 2 before anything starts

@@ -6,7 +6,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
-from schemas.messages import odom_state, to_sec
+from wolfnav.schemas.messages import odom_state, to_sec
 
 # Planner statuses that mean no plan can ever come for this goal.
 FATAL_PLAN_STATUSES = {"start_occupied", "goal_occupied", "unreachable", "no_feasible_path"}

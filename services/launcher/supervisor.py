@@ -11,7 +11,7 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
-from services.netutil import ask_for_stacks
+from wolfnav.netutil import ask_for_stacks
 
 log = logging.getLogger("wolfnav.launcher")
 
@@ -33,7 +33,7 @@ class ServiceProcess:
     def start(self) -> None:
         self.log_path.parent.mkdir(parents=True, exist_ok=True)
         out = open(self.log_path, "ab")
-        self.proc = subprocess.Popen([sys.executable, "-m", "services.cli", *self.argv], env=self.env,
+        self.proc = subprocess.Popen([sys.executable, "-m", "wolfnav.cli", *self.argv], env=self.env,
                                      stdout=out, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
                                      start_new_session=True)
         out.close()

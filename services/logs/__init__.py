@@ -1,1 +1,1 @@
-"""Reading wolfnav's MCAP recordings, shared by report, replay and view (services.logs.reader)."""
+"""Reading wolfnav's MCAP recordings, shared by report, replay and view (wolfnav.logs.reader)."""

@@ -22,9 +22,9 @@ from mcap.reader import make_reader
 from mcap.records import Channel, Message as McapMessage, Metadata, Schema
 from mcap.stream_reader import StreamReader
 
-from schemas import codec
-from services.errors import InputError
-from services.recorder.writer import COUNTS_NAME, META_NAME, key_of
+from wolfnav.schemas import codec
+from wolfnav.errors import InputError
+from wolfnav.recorder.writer import COUNTS_NAME, META_NAME, key_of
 
 MAGIC = b"\x89MCAP0\r\n"
 

@@ -9,12 +9,12 @@ publisher's cache. Its stamps are t = 0 (the map is static; the map server keeps
 """
 from __future__ import annotations
 
-from schemas import messages as m
-from services.errors import InputError
-from services.mapgrid import Grid
-from services.mapserver.raster import rasterize
-from services.mapserver.rosmap import load_map
-from sim2d.scenario import DEFAULT_SCENARIO, load_scenario
+from wolfnav.schemas import messages as m
+from wolfnav.errors import InputError
+from wolfnav.mapgrid import Grid
+from wolfnav.mapserver.raster import rasterize
+from wolfnav.mapserver.rosmap import load_map
+from wolfnav.sim2d.scenario import DEFAULT_SCENARIO, load_scenario
 
 FRAME = "odom"
 INFO = 20  # rcl_interfaces/Log level

@@ -9,12 +9,12 @@ from __future__ import annotations
 import argparse
 import logging
 
-from services import topics
-from services.bus.node import Node
-from services.bus.service import add_service_arguments, run_service
-from services.mapgrid import Grid
-from services.mapserver.handler import load_grid, map_messages
-from sim2d.scenario import DEFAULT_SCENARIO
+from wolfnav import topics
+from wolfnav.bus.node import Node
+from wolfnav.bus.service import add_service_arguments, run_service
+from wolfnav.mapgrid import Grid
+from wolfnav.mapserver.handler import load_grid, map_messages
+from wolfnav.sim2d.scenario import DEFAULT_SCENARIO
 
 log = logging.getLogger("wolfnav.mapserver")
 

@@ -11,9 +11,9 @@ import math
 
 import numpy as np
 
-from services.errors import InputError
-from services.mapgrid import Grid
-from sim2d.model import Obstacle, Scenario
+from wolfnav.errors import InputError
+from wolfnav.mapgrid import Grid
+from wolfnav.sim2d.model import Obstacle, Scenario
 
 OCCUPIED = 100
 FREE = 0

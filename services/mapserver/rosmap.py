@@ -15,8 +15,8 @@ from pathlib import Path
 
 import numpy as np
 
-from services.errors import InputError
-from services.mapgrid import Grid
+from wolfnav.errors import InputError
+from wolfnav.mapgrid import Grid
 
 REQUIRED = ("image", "resolution", "origin", "occupied_thresh", "free_thresh")
 

@@ -25,10 +25,10 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from services.mapgrid import Grid
-from services.planner import optimizers
-from services.planner.pathcost import PathCost, clearance_field, free_labels, polyline_length
-from services.planner.postprocess import refine, shortcut
+from wolfnav.mapgrid import Grid
+from wolfnav.planner import optimizers
+from wolfnav.planner.pathcost import PathCost, clearance_field, free_labels, polyline_length
+from wolfnav.planner.postprocess import refine, shortcut
 
 REASONS = ("start_occupied", "goal_occupied", "no_map", "unreachable", "no_feasible_path")
 
@@ -239,7 +239,7 @@ def create_plan(grid: Grid | None, start, goal, planner: str = "gsgwo", seed: in
                       post, polyline_length(post), evaluations, runs, best.curve)
 
 
-# planner name -> optimizer name in services.planner.optimizers
+# planner name -> optimizer name in wolfnav.planner.optimizers
 # "gsgwo" = our default reading (Smax = 10), "gsgwo-paper" = the strict readings (Table 2's Smax = 20)
 PLANNERS = {"gsgwo": "gsgwo", "gsgwo-paper": "gsgwo-paper", "gwo": "gwo", "pso": "pso"}
 

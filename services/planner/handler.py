@@ -33,11 +33,11 @@ from typing import Any
 
 import numpy as np
 
-from schemas import messages as m
-from schemas.codec import msg_class
-from services.mapgrid import Grid
-from services.planner.core import PlanResult, SwarmPlanner, check_endpoints
-from services.planner.pathcost import clearance_field, free_labels, polyline_length
+from wolfnav.schemas import messages as m
+from wolfnav.schemas.codec import msg_class
+from wolfnav.mapgrid import Grid
+from wolfnav.planner.core import PlanResult, SwarmPlanner, check_endpoints
+from wolfnav.planner.pathcost import clearance_field, free_labels, polyline_length
 
 PlannerStatus = msg_class("wolfnav_msgs/msg/PlannerStatus")
 

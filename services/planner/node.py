@@ -8,12 +8,12 @@ from __future__ import annotations
 
 import argparse
 
-from services import topics
-from services.bus.node import Node
-from services.bus.service import add_service_arguments, run_service
-from services.errors import InputError
-from services.planner.core import PLANNERS, get_planner
-from services.planner.handler import PlannerHandler
+from wolfnav import topics
+from wolfnav.bus.node import Node
+from wolfnav.bus.service import add_service_arguments, run_service
+from wolfnav.errors import InputError
+from wolfnav.planner.core import PLANNERS, get_planner
+from wolfnav.planner.handler import PlannerHandler
 
 SERVICE = "planner"
 
@@ -40,7 +40,7 @@ def make_handler(args: argparse.Namespace) -> PlannerHandler:
             raise InputError(f"must be >= {low}, got {getattr(args, name)}", field=f"--{name}")
     radius = 0.2
     if args.scenario:
-        from sim2d.scenario import load_scenario  # raises InputError naming the file and field
+        from wolfnav.sim2d.scenario import load_scenario  # raises InputError naming the file and field
         radius = load_scenario(args.scenario).robot.radius_m
     elif args.robot_radius is not None:
         if not 0.0 < args.robot_radius < 100.0:
@@ -66,7 +66,7 @@ def serve(node: Node, handler: PlannerHandler) -> int:
 
 def main(args: argparse.Namespace) -> int:
     handler = make_handler(args)  # bad options fail before any session opens
-    from services.planner import pathcost
+    from wolfnav.planner import pathcost
 
     pathcost.warm_up()  # the path-cost kernel's load (~0.4 s) before liveliness, not in the first plan
     return run_service(SERVICE, args, lambda node: serve(node, handler))

@@ -25,7 +25,7 @@ from functools import cached_property
 import numpy as np
 from scipy import ndimage
 
-from services.mapgrid import Grid
+from wolfnav.mapgrid import Grid
 
 
 @dataclass(frozen=True)

@@ -1,6 +1,6 @@
 """`wolfnav plan SCENARIO`: one offline global plan on the scenario's static map (CONTRACT §2).
 
-Builds the grid itself (services.mapserver.raster.rasterize), no bus. Exit 0 with a feasible plan,
+Builds the grid itself (wolfnav.mapserver.raster.rasterize), no bus. Exit 0 with a feasible plan,
 1 when infeasible (the reason is printed, and in --json), 2 on bad input.
 """
 from __future__ import annotations
@@ -8,9 +8,9 @@ from __future__ import annotations
 import argparse
 import json
 
-from services.errors import InputError
-from services.mapserver.raster import rasterize
-from services.planner.core import PLANNERS, PlannerConfig, PlanResult, create_plan
+from wolfnav.errors import InputError
+from wolfnav.mapserver.raster import rasterize
+from wolfnav.planner.core import PLANNERS, PlannerConfig, PlanResult, create_plan
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
@@ -52,7 +52,7 @@ def result_json(result: PlanResult, raw: bool = False) -> dict:
 
 
 def main(args: argparse.Namespace) -> int:
-    from sim2d.scenario import load_scenario  # raises InputError on bad files
+    from wolfnav.sim2d.scenario import load_scenario  # raises InputError on bad files
 
     _check(args)
     scenario = load_scenario(args.scenario)

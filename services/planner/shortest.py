@@ -19,7 +19,7 @@ import numpy as np
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import dijkstra
 
-from sim2d.model import Obstacle
+from wolfnav.sim2d.model import Obstacle
 
 _TOL = 1e-7  # clearance tolerance [m]: tangent chords touch the grown shape exactly
 

@@ -13,9 +13,9 @@ from __future__ import annotations
 
 from collections import Counter
 
-from schemas import codec
-from services import topics
-from services.recorder.writer import LogWriter
+from wolfnav.schemas import codec
+from wolfnav import topics
+from wolfnav.recorder.writer import LogWriter
 
 
 class Recorder:

@@ -15,11 +15,11 @@ import queue
 import threading
 import time
 
-from services.bus.node import Node
-from services.bus.service import add_service_arguments, run_service
-from services.errors import InputError
-from services.recorder.core import Recorder
-from services.recorder.writer import LogWriter
+from wolfnav.bus.node import Node
+from wolfnav.bus.service import add_service_arguments, run_service
+from wolfnav.errors import InputError
+from wolfnav.recorder.core import Recorder
+from wolfnav.recorder.writer import LogWriter
 
 log = logging.getLogger("wolfnav.recorder")
 

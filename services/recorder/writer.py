@@ -24,8 +24,8 @@ from typing import BinaryIO
 
 from mcap.writer import CompressionType, Writer
 
-from schemas import codec
-from services import topics
+from wolfnav.schemas import codec
+from wolfnav import topics
 
 PROFILE = "ros2"
 RAW_ENCODING = "application/octet-stream"

@@ -13,11 +13,11 @@ import logging
 import sys
 import time
 
-from services.bus.node import Node
-from services.bus.service import add_service_arguments, run_service
-from services.errors import InputError
-from services.logs.reader import read_log
-from services.replay.core import Item, duration_s, schedule
+from wolfnav.bus.node import Node
+from wolfnav.bus.service import add_service_arguments, run_service
+from wolfnav.errors import InputError
+from wolfnav.logs.reader import read_log
+from wolfnav.replay.core import Item, duration_s, schedule
 
 log = logging.getLogger("wolfnav.replay")
 SPIN_S = 0.002  # sleep until this close to the deadline, then spin: ~0.1 ms timing error

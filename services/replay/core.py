@@ -12,9 +12,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Iterable, Sequence
 
-from services import topics
-from services.errors import InputError
-from services.logs.reader import Message
+from wolfnav import topics
+from wolfnav.errors import InputError
+from wolfnav.logs.reader import Message
 
 
 @dataclass(frozen=True)

@@ -9,8 +9,8 @@ import argparse
 import json
 import sys
 
-from services.logs.reader import read_log
-from services.report.metrics import run_metrics
+from wolfnav.logs.reader import read_log
+from wolfnav.report.metrics import run_metrics
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
@@ -33,7 +33,7 @@ def main(args: argparse.Namespace) -> int:
         print(f"wolfnav report: note: {log.note}", file=sys.stderr)
     metrics = run_metrics(log, robot_radius_m=args.robot_radius)
     if args.plot:
-        from services.report.plot import plot_run
+        from wolfnav.report.plot import plot_run
         plot_run(log, args.plot, metrics)
     if args.json:
         print(json.dumps(metrics))

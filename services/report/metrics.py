@@ -30,8 +30,8 @@ from typing import Any
 
 import numpy as np
 
-from schemas import messages as m
-from services.logs.reader import Log
+from wolfnav.schemas import messages as m
+from wolfnav.logs.reader import Log
 
 MOVE_EPS_M = 1e-3
 DEFAULT_GOAL_TOLERANCE_M = 0.25

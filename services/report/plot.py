@@ -15,9 +15,9 @@ import matplotlib.pyplot as plt  # noqa: E402
 from matplotlib import patches  # noqa: E402
 import numpy as np  # noqa: E402
 
-from schemas import messages as m  # noqa: E402
-from services.logs.reader import Log  # noqa: E402
-from services.report.metrics import CUBE, CYLINDER  # noqa: E402
+from wolfnav.schemas import messages as m  # noqa: E402
+from wolfnav.logs.reader import Log  # noqa: E402
+from wolfnav.report.metrics import CUBE, CYLINDER  # noqa: E402
 
 MOVED_EPS_M = 1e-6
 

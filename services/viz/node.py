@@ -1,7 +1,7 @@
 """`wolfnav viz [-o FILE.rrd]`: the same Rerun logging as `wolfnav view`, live from the bus.
 
 Every key of services/topics.py under the namespace (late-joiner caches of map, goal_pose, plan
-included) is decoded and handed to services.viz.rerun_log.RerunLogger in the service loop. With a
+included) is decoded and handed to wolfnav.viz.rerun_log.RerunLogger in the service loop. With a
 display and no -o it spawns the viewer; otherwise it saves to -o (default logs/viz-<UTC time>.rrd).
 """
 from __future__ import annotations
@@ -11,12 +11,12 @@ import logging
 import os
 import queue
 
-from schemas import codec
-from services import topics
-from services.bus.node import Node
-from services.bus.service import add_service_arguments, run_service
-from services.recorder.node import default_path
-from services.viz.rerun_log import RerunLogger, has_display
+from wolfnav.schemas import codec
+from wolfnav import topics
+from wolfnav.bus.node import Node
+from wolfnav.bus.service import add_service_arguments, run_service
+from wolfnav.recorder.node import default_path
+from wolfnav.viz.rerun_log import RerunLogger, has_display
 
 log = logging.getLogger("wolfnav.viz")
 

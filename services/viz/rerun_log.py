@@ -32,7 +32,7 @@ from typing import Any
 import numpy as np
 import rerun as rr
 
-from schemas import messages as m
+from wolfnav.schemas import messages as m
 
 CYLINDER, CUBE = 3, 1
 FOOTPRINT_SEGMENTS = 32

@@ -1,4 +1,4 @@
-"""`wolfnav view LOG [-o FILE.rrd]`: a recording as a Rerun recording (entities: services.viz.rerun_log).
+"""`wolfnav view LOG [-o FILE.rrd]`: a recording as a Rerun recording (entities: wolfnav.viz.rerun_log).
 
 With -o, or without a display, it writes the .rrd (default: LOG with the .rrd suffix); with a
 display and no -o it spawns the Rerun viewer and streams to it.
@@ -9,8 +9,8 @@ import argparse
 import sys
 from pathlib import Path
 
-from services.logs.reader import read_log
-from services.viz.rerun_log import RerunLogger, has_display
+from wolfnav.logs.reader import read_log
+from wolfnav.viz.rerun_log import RerunLogger, has_display
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:

@@ -5,9 +5,9 @@ import time
 
 import pytest
 
-from schemas import codec
-from services import topics
-from services.bus.probe import sample_message
+from wolfnav.schemas import codec
+from wolfnav import topics
+from wolfnav.bus.probe import sample_message
 from tests.procs import spawn, stop, kill, wolfnav_cmd
 
 pytestmark = pytest.mark.process
@@ -18,7 +18,7 @@ import subprocess, sys, os  # noqa: E402
 def probe(args, endpoint, **kw):
     env = dict(os.environ, WOLFNAV_CONNECT=endpoint, PYTHONUNBUFFERED="1")
     env.pop("WOLFNAV_LISTEN", None)
-    return subprocess.Popen([sys.executable, "-m", "services.bus.probe", *args], env=env,
+    return subprocess.Popen([sys.executable, "-m", "wolfnav.bus.probe", *args], env=env,
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, start_new_session=True, text=True, **kw)
 
 
@@ -154,7 +154,7 @@ def test_sigusr1_dumps_every_thread_and_the_service_runs_on(router):
 
 
 def test_late_joiners_get_map_goal_and_plan_at_once(router, bus):
-    from services.bus.probe import sample_message
+    from wolfnav.bus.probe import sample_message
     early = bus("launcher")
     goal = early.publisher("goal_pose")
     goal.put(sample_message("goal_pose", 1))

@@ -3,7 +3,7 @@ import subprocess
 
 import pytest
 
-from services.cli import COMMANDS
+from wolfnav.cli import COMMANDS
 from tests.procs import REPO, wolfnav_cmd
 
 CONTRACT_COMMANDS = {"run", "plan", "replay", "report", "view", "bench", "scenarios", "sim", "mapserver",

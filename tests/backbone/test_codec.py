@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 from mcap_ros2._dynamic import generate_dynamic, serialize_dynamic
 
-from schemas import codec, messages as m
-from services import topics
-from services.bus.probe import sample_message
+from wolfnav.schemas import codec, messages as m
+from wolfnav import topics
+from wolfnav.bus.probe import sample_message
 
 ACCEPTANCE_TYPES = {
     "clock": "rosgraph_msgs/msg/Clock",

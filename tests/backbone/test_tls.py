@@ -13,8 +13,8 @@ from cryptography.hazmat.primitives import hashes, serialization
 from cryptography.hazmat.primitives.asymmetric import ec
 from cryptography.x509.oid import ExtendedKeyUsageOID, NameOID
 
-from schemas import messages as m
-from services.bus import BusOptions, Node
+from wolfnav.schemas import messages as m
+from wolfnav.bus import BusOptions, Node
 from tests.procs import free_port, spawn, stop, wait_port
 
 pytestmark = pytest.mark.process

@@ -1,6 +1,6 @@
 """The topic table is consistent: every subscription has a publisher of that key, every type decodes."""
-from schemas import codec
-from services import topics
+from wolfnav.schemas import codec
+from wolfnav import topics
 
 
 def test_every_subscribed_key_has_a_publisher_of_the_same_type():

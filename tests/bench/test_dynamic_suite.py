@@ -8,7 +8,7 @@ import tomllib
 
 import pytest
 
-from services.bench import dynamic, perf_e2e
+from wolfnav.bench import dynamic, perf_e2e
 
 
 def _args(**kw) -> argparse.Namespace:
@@ -18,7 +18,7 @@ def _args(**kw) -> argparse.Namespace:
 
 
 def test_static_baseline_is_paper_s2_without_its_movers():
-    from sim2d.scenario import load_scenario, parse_scenario
+    from wolfnav.sim2d.scenario import load_scenario, parse_scenario
 
     static = parse_scenario(tomllib.loads(dynamic.static_toml()))
     s2 = load_scenario("paper-s2")
@@ -41,7 +41,7 @@ def test_summarise_counts_only_successes_for_length_and_time():
 
 
 def test_bad_counts_and_methods_are_input_errors():
-    from services.errors import InputError
+    from wolfnav.errors import InputError
 
     for text in ("7", "-1", "a,b", ""):
         with pytest.raises(InputError):

@@ -6,8 +6,8 @@ import math
 
 import numpy as np
 
-from services.controller import Input, Scan
-from sim2d.model import RobotLimits
+from wolfnav.controller import Input, Scan
+from wolfnav.sim2d.model import RobotLimits
 
 BEAMS = 360
 ANGLE_MIN = -math.pi

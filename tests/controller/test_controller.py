@@ -7,10 +7,10 @@ import numpy as np
 import pytest
 
 from _ctrlworld import World, simulate
-from services.controller import ControllerConfig, Input, Status, make_controller
-from services.controller import density, window
-from services.controller.fusion import GlobalPath, LocalGoals, goal_reached, resample
-from sim2d.model import RobotLimits
+from wolfnav.controller import ControllerConfig, Input, Status, make_controller
+from wolfnav.controller import density, window
+from wolfnav.controller.fusion import GlobalPath, LocalGoals, goal_reached, resample
+from wolfnav.sim2d.model import RobotLimits
 
 LIM = RobotLimits()
 R = 0.2

@@ -10,14 +10,14 @@ import math
 import numpy as np
 import pytest
 
-from schemas import codec
-from schemas import messages as m
-from services.controller import ControllerConfig, make_controller
-from services.controller.handler import NOT_COMPUTED, ControllerHandler
-from services.mapserver.raster import rasterize
-from services.planner.core import PlannerConfig, create_plan
-from sim2d.scenario import load_scenario
-from sim2d.world import Sim
+from wolfnav.schemas import codec
+from wolfnav.schemas import messages as m
+from wolfnav.controller import ControllerConfig, make_controller
+from wolfnav.controller.handler import NOT_COMPUTED, ControllerHandler
+from wolfnav.mapserver.raster import rasterize
+from wolfnav.planner.core import PlannerConfig, create_plan
+from wolfnav.sim2d.scenario import load_scenario
+from wolfnav.sim2d.world import Sim
 
 SCENARIO = load_scenario("paper-s1")
 GOAL = SCENARIO.robot.goal

@@ -8,8 +8,8 @@ import time
 
 import pytest
 
-from schemas import messages as m
-from sim2d.world import Sim
+from wolfnav.schemas import messages as m
+from wolfnav.sim2d.world import Sim
 from tests.procs import spawn, stop
 from test_controller_handler import GOAL, SCENARIO, odom_msg, scan_msg
 
@@ -105,7 +105,7 @@ def next_on(node, key, want, timeout_s):
 
 
 def test_lockstep_controller_holds_cmd_vel_until_the_planner_answers_or_the_wait_ends(router, bus):
-    from services.controller.node import REPLAN_WAIT_S
+    from wolfnav.controller.node import REPLAN_WAIT_S
     from test_controller_handler import FAR_PLAN, planner_status, start_pose
     proc = spawn(["controller", "--scenario", "paper-s1", "--lockstep"], router)
     try:
@@ -149,7 +149,7 @@ def test_lockstep_controller_holds_cmd_vel_until_the_planner_answers_or_the_wait
 
 def test_predict_motion_flags_reach_the_config():
     import argparse
-    from services.controller import node as cnode
+    from wolfnav.controller import node as cnode
     p = argparse.ArgumentParser()
     cnode.add_arguments(p)
     assert cnode.make_config(p.parse_args([])).predict_motion is None  # the controller's own default

@@ -9,9 +9,9 @@ import numpy as np
 import pytest
 
 from _ctrlworld import World, simulate
-from services.controller import ControllerConfig, Input, make_controller
-from services.controller import density, tracking
-from services.errors import InputError
+from wolfnav.controller import ControllerConfig, Input, make_controller
+from wolfnav.controller import density, tracking
+from wolfnav.errors import InputError
 
 R = 0.2
 ROOM = [((-1.0, -4.0), (12.0, -4.0)), ((12.0, -4.0), (12.0, 4.0)), ((12.0, 4.0), (-1.0, 4.0)),

@@ -3,9 +3,9 @@
     python tests/data/make_recording.py                 # tests/data/paper-s1.mcap (the default)
     python tests/data/make_recording.py --scenario paper-dyn-1 --out /tmp/run.mcap
 
-No bus and no wall clock: the sim handler (sim2d.handler.SimHandler) steps the world at real-time
-stamps, the map is the rasterized scenario (services.mapserver.raster), the plan is one GSGWO
-create_plan (services.planner.core) and the controller is services.controller.handler's
+No bus and no wall clock: the sim handler (wolfnav.sim2d.handler.SimHandler) steps the world at real-time
+stamps, the map is the rasterized scenario (wolfnav.mapserver.raster), the plan is one GSGWO
+create_plan (wolfnav.planner.core) and the controller is wolfnav.controller.handler's
 ControllerHandler over make_controller("idwa"), fed the messages *decoded from the bytes written*,
 so a replay of the file through the same handler gives the recorded commands again, bit for bit.
 
@@ -23,17 +23,17 @@ from pathlib import Path
 if __package__ in (None, ""):  # run as a script: the repo root on the path
     sys.path.insert(0, str(Path(__file__).resolve().parents[2]))
 
-from schemas import codec  # noqa: E402
-from schemas import messages as m  # noqa: E402
-from services import topics  # noqa: E402
-from services.controller import ControllerConfig, make_controller  # noqa: E402
-from services.controller.handler import ControllerHandler  # noqa: E402
-from services.mapserver.raster import rasterize  # noqa: E402
-from services.planner.core import create_plan  # noqa: E402
-from services.recorder.writer import LogWriter  # noqa: E402
-from sim2d.handler import SimHandler  # noqa: E402
-from sim2d.scenario import load_scenario  # noqa: E402
-from sim2d.world import Sim  # noqa: E402
+from wolfnav.schemas import codec  # noqa: E402
+from wolfnav.schemas import messages as m  # noqa: E402
+from wolfnav import topics  # noqa: E402
+from wolfnav.controller import ControllerConfig, make_controller  # noqa: E402
+from wolfnav.controller.handler import ControllerHandler  # noqa: E402
+from wolfnav.mapserver.raster import rasterize  # noqa: E402
+from wolfnav.planner.core import create_plan  # noqa: E402
+from wolfnav.recorder.writer import LogWriter  # noqa: E402
+from wolfnav.sim2d.handler import SimHandler  # noqa: E402
+from wolfnav.sim2d.scenario import load_scenario  # noqa: E402
+from wolfnav.sim2d.world import Sim  # noqa: E402
 
 EPOCH_NS = 1_704_067_200 * 1_000_000_000  # 2024-01-01T00:00:00Z
 CONTROL_LATENCY_NS = 2_000_000  # the controller "answers" 2 ms after the scan

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import yaml
 
-from services.cli import COMMANDS
+from wolfnav.cli import COMMANDS
 
 REPO = Path(__file__).resolve().parents[2]
 

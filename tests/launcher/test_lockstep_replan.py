@@ -12,8 +12,8 @@ from pathlib import Path
 import pytest
 from mcap.reader import make_reader
 
-from schemas import codec
-from schemas.messages import to_sec
+from wolfnav.schemas import codec
+from wolfnav.schemas.messages import to_sec
 from tests.procs import REPO, wolfnav_cmd
 
 pytestmark = pytest.mark.process

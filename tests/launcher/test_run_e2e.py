@@ -11,10 +11,10 @@ from pathlib import Path
 import pytest
 from mcap.reader import make_reader
 
-from schemas import codec
-from schemas.messages import to_sec
-from sim2d.scenario import list_scenarios
-from services import topics
+from wolfnav.schemas import codec
+from wolfnav.schemas.messages import to_sec
+from wolfnav.sim2d.scenario import list_scenarios
+from wolfnav import topics
 from tests.procs import REPO, wolfnav_cmd
 
 pytestmark = pytest.mark.process
@@ -58,7 +58,7 @@ class SimClock:
     """Follows sim/status on a running launcher's bus: wait until sim time passes a mark."""
 
     def __init__(self, endpoint):
-        from services.bus import BusOptions, Node
+        from wolfnav.bus import BusOptions, Node
         self.node = Node("test-watch", BusOptions(connect=[endpoint]), strict=False)
         self.t = 0.0
         self.watchdog_seen = False
@@ -101,7 +101,7 @@ def test_every_packaged_scenario_reaches_the_goal_without_collision(scenario, tm
 def _odom_sequence(log):
     """Odometry payloads from the first tick of motion on (lockstep republishes t = 0 while waiting),
     repeats dropped, and whether the recording had to be recovered (a recorder that was SIGKILLed at the end)."""
-    from services.logs.reader import read_log as read_recording
+    from wolfnav.logs.reader import read_log as read_recording
     rec = read_recording(log, keys=["odom"])
     seq = [m.data for m in rec.messages]
     decoded = [codec.decode("nav_msgs/msg/Odometry", d) for d in seq]
@@ -182,7 +182,7 @@ def test_recorder_killed_the_log_is_recoverable(tmp_path):
 
 
 def test_garbage_on_every_key_during_a_run(tmp_path):
-    from services.bus import BusOptions, Node
+    from wolfnav.bus import BusOptions, Node
     proc, log = run("paper-s2", "--rate", "0", tmp_path=tmp_path, wait=False)
     state = wait_state(tmp_path / "run.services")
     node = Node("vandal", BusOptions(connect=[state["endpoint"]]), strict=False)

@@ -3,10 +3,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from schemas import codec
-from schemas import messages as m
-from services.recorder.core import Recorder
-from services.recorder.writer import LogWriter
+from wolfnav.schemas import codec
+from wolfnav.schemas import messages as m
+from wolfnav.recorder.core import Recorder
+from wolfnav.recorder.writer import LogWriter
 
 T0_NS = 1_700_000_000 * 1_000_000_000
 

@@ -2,11 +2,11 @@
 the recorded cmd_vel again, byte for byte (the pattern to copy for your own logs: tests/data/README.md)."""
 from __future__ import annotations
 
-from schemas import codec
-from services.controller import make_controller
-from services.controller.handler import ControllerHandler
-from services.logs.reader import read_log
-from sim2d.scenario import load_scenario
+from wolfnav.schemas import codec
+from wolfnav.controller import make_controller
+from wolfnav.controller.handler import ControllerHandler
+from wolfnav.logs.reader import read_log
+from wolfnav.sim2d.scenario import load_scenario
 from tests.data.make_recording import controller_config
 from tests.procs import REPO
 

@@ -8,7 +8,7 @@ import time
 import numpy as np
 import pytest
 
-from services.logs.reader import read_log
+from wolfnav.logs.reader import read_log
 from tests.logs._logs import map_bytes, odom_bytes, scan_bytes, small_log
 from tests.procs import kill, spawn, stop
 
@@ -93,7 +93,7 @@ def test_sigkill_leaves_a_file_recoverable_up_to_the_last_second(router, bus, tm
     assert log.recovered
     last = max(m.log_time_ns for m in log.messages)
     assert kill_ns - last < 1_000_000_000, f"lost {(kill_ns - last) / 1e9:.2f} s"
-    rep = subprocess.run([sys.executable, "-m", "services.cli", "report", path, "--json"], capture_output=True, text=True,
+    rep = subprocess.run([sys.executable, "-m", "wolfnav.cli", "report", path, "--json"], capture_output=True, text=True,
                          timeout=60)
     assert rep.returncode == 0 and "recovered" in rep.stderr and rep.stderr.count("\n") == 1
     play = spawn(["replay", path, "--rate", "0", "--wait-s", "0"], router)

@@ -5,10 +5,10 @@ import pytest
 from mcap.reader import make_reader
 from mcap_ros2.decoder import DecoderFactory
 
-from services.errors import InputError
-from services.logs.reader import read_log
-from services.recorder.core import Recorder
-from services.recorder.writer import LogWriter, RAW_ENCODING, header_stamp_ns
+from wolfnav.errors import InputError
+from wolfnav.logs.reader import read_log
+from wolfnav.recorder.core import Recorder
+from wolfnav.recorder.writer import LogWriter, RAW_ENCODING, header_stamp_ns
 from tests.logs._logs import T0_NS, odom_bytes, scan_bytes, small_log
 
 

@@ -9,10 +9,10 @@ import sys
 import numpy as np
 import pytest
 
-from schemas import messages as m
-from services.logs.reader import read_log
-from services.replay.core import schedule
-from services.report.metrics import SUMMARY_KEYS, box_distance, run_metrics, summary
+from wolfnav.schemas import messages as m
+from wolfnav.logs.reader import read_log
+from wolfnav.replay.core import schedule
+from wolfnav.report.metrics import SUMMARY_KEYS, box_distance, run_metrics, summary
 from tests.logs._logs import T0_NS, small_log
 from tests.procs import REPO, wolfnav_cmd
 

@@ -8,12 +8,12 @@ import signal
 import numpy as np
 import pytest
 
-from schemas import messages as m
-from services.errors import InputError
-from services.mapserver.handler import load_grid, map_messages
-from services.mapserver.raster import rasterize
-from services.mapserver.rosmap import save_map
-from sim2d.scenario import load_scenario
+from wolfnav.schemas import messages as m
+from wolfnav.errors import InputError
+from wolfnav.mapserver.handler import load_grid, map_messages
+from wolfnav.mapserver.raster import rasterize
+from wolfnav.mapserver.rosmap import save_map
+from wolfnav.sim2d.scenario import load_scenario
 from tests.procs import kill, spawn
 
 BOXED = """

@@ -8,10 +8,10 @@ import math
 import numpy as np
 import pytest
 
-from services.mapserver.raster import rasterize
-from services.planner.core import PlannerConfig, create_plan
-from services.planner.shortest import scenario_shortest_path
-from sim2d.scenario import load_scenario
+from wolfnav.mapserver.raster import rasterize
+from wolfnav.planner.core import PlannerConfig, create_plan
+from wolfnav.planner.shortest import scenario_shortest_path
+from wolfnav.sim2d.scenario import load_scenario
 
 SEEDS = range(50)
 

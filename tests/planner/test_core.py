@@ -4,11 +4,11 @@ import math
 import numpy as np
 import pytest
 
-from services.mapgrid import Grid
-from services.mapserver.raster import rasterize
-from services.planner.core import PlannerConfig, create_plan, get_planner, initial_pack, seeded_pack
-from services.planner.pathcost import PathCost, clearance_field
-from services.planner.shortest import scenario_shortest_path, shortest_path
+from wolfnav.mapgrid import Grid
+from wolfnav.mapserver.raster import rasterize
+from wolfnav.planner.core import PlannerConfig, create_plan, get_planner, initial_pack, seeded_pack
+from wolfnav.planner.pathcost import PathCost, clearance_field
+from wolfnav.planner.shortest import scenario_shortest_path, shortest_path
 
 
 def test_clearance_field_matches_a_disc(scenario_factory):
@@ -40,7 +40,7 @@ def test_path_cost_straight_and_through_a_disc(scenario_factory):
 
 
 def test_exact_shortest_around_one_disc():
-    from sim2d.model import Obstacle
+    from wolfnav.sim2d.model import Obstacle
 
     disc = Obstacle(index=0, kind="circle", center=(5.0, 5.0), radius_m=1.0)
     sp = shortest_path([disc], (0, 0, 10, 10), (2.0, 5.0), (8.0, 5.0), inflation_m=0.3)
@@ -53,7 +53,7 @@ def test_exact_shortest_around_one_disc():
 
 
 def test_exact_shortest_around_a_rotated_box():
-    from sim2d.model import Obstacle
+    from wolfnav.sim2d.model import Obstacle
 
     box = Obstacle(index=0, kind="box", center=(5.0, 5.0), size=(2.0, 2.0), angle_rad=math.pi / 4)
     sp = shortest_path([box], (0, 0, 10, 10), (1.0, 5.0), (9.0, 5.0), inflation_m=0.2)

@@ -4,8 +4,8 @@ import math
 import numpy as np
 import pytest
 
-from services.planner import optimizers as opt
-from services.planner.testfunctions import FUNCTIONS, shift_vector, shifted
+from wolfnav.planner import optimizers as opt
+from wolfnav.planner.testfunctions import FUNCTIONS, shift_vector, shifted
 
 
 def test_sigmoid_factor_at_start_middle_end():

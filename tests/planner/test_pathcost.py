@@ -9,12 +9,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from services.mapgrid import Grid
-from services.mapserver.raster import rasterize
-from services.planner import pathcost
-from services.planner.core import PlannerConfig, create_plan, reference_points
-from services.planner.pathcost import PathCost, clearance_field
-from sim2d.scenario import load_scenario
+from wolfnav.mapgrid import Grid
+from wolfnav.mapserver.raster import rasterize
+from wolfnav.planner import pathcost
+from wolfnav.planner.core import PlannerConfig, create_plan, reference_points
+from wolfnav.planner.pathcost import PathCost, clearance_field
+from wolfnav.sim2d.scenario import load_scenario
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -148,7 +148,7 @@ def test_pure_python_loop_equals_numpy(s1):
 
 
 def test_a_fresh_process_loads_the_kernel_from_the_cache(kernel):
-    code = "from services.planner import pathcost; print(pathcost.warm_up())"
+    code = "from wolfnav.planner import pathcost; print(pathcost.warm_up())"
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
     for _ in range(2):  # the first may compile (a new checkout, or pathcost.py changed)
         out = subprocess.run([sys.executable, "-c", code], cwd=ROOT, env=env, capture_output=True, text=True,

@@ -3,7 +3,7 @@ import json
 
 import pytest
 
-from services.cli import main
+from wolfnav.cli import main
 
 KEYS = {"waypoints", "length_m", "feasible", "fitness", "time_ms", "planner", "seed"}
 

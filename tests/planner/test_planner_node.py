@@ -9,12 +9,12 @@ import time
 import numpy as np
 import pytest
 
-from schemas import messages as m
-from services.mapserver.raster import rasterize
-from services.planner.core import get_planner
-from services.planner.core import check_endpoints
-from services.planner.handler import NUDGE_M, STRAY_M, PlannerHandler, distance_to_polyline, nudge_start, plan_seed
-from sim2d.scenario import load_scenario
+from wolfnav.schemas import messages as m
+from wolfnav.mapserver.raster import rasterize
+from wolfnav.planner.core import get_planner
+from wolfnav.planner.core import check_endpoints
+from wolfnav.planner.handler import NUDGE_M, STRAY_M, PlannerHandler, distance_to_polyline, nudge_start, plan_seed
+from wolfnav.sim2d.scenario import load_scenario
 from tests.procs import spawn, stop
 
 SCENARIO = load_scenario("paper-s1")

@@ -2,10 +2,10 @@
 import numpy as np
 import pytest
 
-from services.mapserver.raster import rasterize
-from services.planner.pathcost import PathCost, clearance_field, polyline_length
-from services.planner.postprocess import refine, shortcut
-from services.planner.shortest import scenario_shortest_path
+from wolfnav.mapserver.raster import rasterize
+from wolfnav.planner.pathcost import PathCost, clearance_field, polyline_length
+from wolfnav.planner.postprocess import refine, shortcut
+from wolfnav.planner.shortest import scenario_shortest_path
 
 
 @pytest.fixture

@@ -6,9 +6,9 @@ import math
 import numpy as np
 import pytest
 
-from sim2d.lidar import LidarModel, Shapes
-from sim2d.model import Lidar
-from sim2d.world import Sim
+from wolfnav.sim2d.lidar import LidarModel, Shapes
+from wolfnav.sim2d.model import Lidar
+from wolfnav.sim2d.world import Sim
 
 ROOM = (-2.0, -2.0, 2.0, 2.0)
 

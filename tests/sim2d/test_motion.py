@@ -5,9 +5,9 @@ import math
 
 import pytest
 
-from sim2d.model import Obstacle, RobotLimits
-from sim2d.motion import obstacle_position, unicycle_step
-from sim2d.world import STEP_S, Sim
+from wolfnav.sim2d.model import Obstacle, RobotLimits
+from wolfnav.sim2d.motion import obstacle_position, unicycle_step
+from wolfnav.sim2d.world import STEP_S, Sim
 
 
 def arc(x0, y0, th0, v, w, t):

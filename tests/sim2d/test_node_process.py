@@ -8,10 +8,10 @@ import time
 import numpy as np
 import pytest
 
-from schemas import codec
-from schemas import messages as m
-from sim2d.scenario import load_scenario
-from sim2d.world import Sim
+from wolfnav.schemas import codec
+from wolfnav.schemas import messages as m
+from wolfnav.sim2d.scenario import load_scenario
+from wolfnav.sim2d.world import Sim
 from tests.procs import kill, spawn, stop
 
 pytestmark = pytest.mark.process

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import math
 
-from services.bench import perf_sim
+from wolfnav.bench import perf_sim
 
 
 def test_perf_sim_rows():

@@ -9,8 +9,8 @@ from pathlib import Path
 
 import pytest
 
-from services.errors import InputError
-from sim2d.scenario import list_scenarios, load_scenario, scenario_path
+from wolfnav.errors import InputError
+from wolfnav.sim2d.scenario import list_scenarios, load_scenario, scenario_path
 
 REPO = Path(__file__).resolve().parents[2]
 
@@ -175,7 +175,7 @@ def test_unknown_name_lists_the_packaged_ones():
 
 
 def run_cli(*args):
-    return subprocess.run([sys.executable, "-m", "services.cli", *args], cwd=REPO, capture_output=True, text=True,
+    return subprocess.run([sys.executable, "-m", "wolfnav.cli", *args], cwd=REPO, capture_output=True, text=True,
                           timeout=60)
 
 
@@ -198,7 +198,7 @@ def test_wolfnav_scenarios_json():
 
 
 def test_the_json_schema_names_the_keys_the_loader_takes():
-    from sim2d import scenario as loader
+    from wolfnav.sim2d import scenario as loader
 
     schema = json.loads((REPO / "schemas" / "scenario.schema.json").read_text())
     props = schema["properties"]

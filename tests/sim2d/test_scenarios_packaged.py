@@ -7,10 +7,10 @@ import numpy as np
 import pytest
 from scipy import ndimage
 
-from sim2d.geometry import bounds_clearance, obstacle_sdf
-from sim2d.motion import obstacle_position
-from sim2d.scenario import DEFAULT_SCENARIO, list_scenarios, load_scenario
-from sim2d.world import Sim
+from wolfnav.sim2d.geometry import bounds_clearance, obstacle_sdf
+from wolfnav.sim2d.motion import obstacle_position
+from wolfnav.sim2d.scenario import DEFAULT_SCENARIO, list_scenarios, load_scenario
+from wolfnav.sim2d.world import Sim
 
 NAMES = [n for n, _ in list_scenarios()]
 GRID_M = 0.05
