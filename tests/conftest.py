@@ -1,6 +1,17 @@
+import atexit
+
 import pytest
 
-from tests.procs import Router
+from tests.procs import Router, kill_leftovers
+
+atexit.register(kill_leftovers)  # an interrupted session (Ctrl-C, pytest-timeout) too
+
+
+@pytest.fixture(autouse=True)
+def _no_process_left_behind():
+    """Whatever a test did, no process it spawned outlives it (tests/procs.LIVE)."""
+    yield
+    kill_leftovers()
 
 
 @pytest.fixture

@@ -14,6 +14,21 @@ from wolfnav.netutil import free_port, stop_process_group, wait_port  # noqa: F4
 
 REPO = Path(__file__).resolve().parent.parent
 
+# Every process spawn() started and nobody has stopped yet: conftest's autouse fixture kills what
+# is left after each test, so a test that fails half-way leaves no process behind.
+LIVE: set[subprocess.Popen] = set()
+
+
+def kill_leftovers() -> list[int]:
+    """SIGKILL the process group of every spawned process still running; their pids."""
+    left = []
+    for proc in list(LIVE):
+        if proc.poll() is None:
+            left.append(proc.pid)
+            kill(proc)
+        LIVE.discard(proc)
+    return left
+
 
 def wolfnav_cmd(*args: str) -> list[str]:
     return [sys.executable, "-m", "wolfnav.cli", *args]
@@ -29,12 +44,17 @@ def spawn(args: list[str], endpoint: str | None = None, env: dict | None = None,
     full_env.update(env or {})
     kw.setdefault("stdout", subprocess.PIPE)
     kw.setdefault("stderr", subprocess.PIPE)
-    return subprocess.Popen(wolfnav_cmd(*args), cwd=REPO, env=full_env, start_new_session=True, **kw)
+    proc = subprocess.Popen(wolfnav_cmd(*args), cwd=REPO, env=full_env, start_new_session=True, **kw)
+    LIVE.add(proc)
+    return proc
 
 
 def stop(proc: subprocess.Popen, timeout_s: float = 10.0) -> int:
     """SIGINT the process group, SIGKILL it if it has not exited within timeout_s; the exit code."""
-    return stop_process_group(proc, timeout_s)
+    try:
+        return stop_process_group(proc, timeout_s)
+    finally:
+        LIVE.discard(proc)
 
 def kill(proc: subprocess.Popen) -> None:
     try:
@@ -42,6 +62,7 @@ def kill(proc: subprocess.Popen) -> None:
     except ProcessLookupError:
         pass
     proc.wait()
+    LIVE.discard(proc)
 
 
 class Router:

@@ -13,7 +13,6 @@ from __future__ import annotations
 
 import logging
 import queue
-import signal
 import threading
 import time
 from collections import Counter
@@ -26,6 +25,7 @@ import zenoh.ext as zext
 from wolfnav.schemas import codec
 from wolfnav import topics
 from wolfnav.bus.config import BusOptions
+from wolfnav.bus.stopsignal import on_stop_signals
 
 log = logging.getLogger("wolfnav.bus")
 
@@ -106,6 +106,14 @@ class Node:
         self.session = zenoh.open(self.options.zenoh_config_object(default_mode))
         self._token = self.session.liveliness().declare_token(alive_key(service, self.namespace)) if token else None
         self._closed = False
+
+    def wait_stopped(self, poll_s: float = 0.2) -> None:
+        """Block until `stop` is set (SIGINT/SIGTERM or close()).
+
+        Polls rather than blocking in one lock wait, so the main thread keeps running bytecode
+        and any other Python signal handler (or KeyboardInterrupt) is served within poll_s."""
+        while not self.stop.wait(poll_s):
+            pass
 
     # --- keys ---------------------------------------------------------------------------------
     def full_key(self, key: str) -> str:
@@ -264,11 +272,9 @@ class Node:
 
     # --- life cycle ---------------------------------------------------------------------------
     def install_signal_handlers(self) -> None:
-        """SIGINT/SIGTERM set `stop`; the service loop returns and the node closes cleanly."""
-        def on_signal(signum, frame):
-            self.stop.set()
-        signal.signal(signal.SIGINT, on_signal)
-        signal.signal(signal.SIGTERM, on_signal)
+        """SIGINT/SIGTERM set `stop` (from a watcher thread, see stopsignal); the service loop
+        returns and the node closes cleanly."""
+        on_stop_signals(lambda signum: self.stop.set())
 
     def close(self) -> None:
         if self._closed:

@@ -135,7 +135,7 @@ def cmd_hold(args) -> dict:
     node = Node(args.service, BusOptions.from_args(None), strict=False)
     node.install_signal_handlers()
     print(json.dumps({"holding": args.service}), flush=True)
-    node.stop.wait()
+    node.wait_stopped()
     node.close()
     return {"released": args.service}
 

@@ -24,7 +24,7 @@ def main(args: argparse.Namespace) -> int:
         import logging
         where = ", ".join(args.listen) if args.listen else f"the endpoints of {args.zenoh_config}"
         logging.getLogger("wolfnav.router").info("routing on %s", where)
-        node.stop.wait()
+        node.wait_stopped()
         return 0
 
     return run_service("router", args, loop, strict=False, default_mode="router")

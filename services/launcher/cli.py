@@ -16,12 +16,12 @@ import json
 import logging
 import math
 import os
-import signal
 import sys
 import time
 from pathlib import Path
 
 from wolfnav.schemas import messages as m
+from wolfnav.bus.stopsignal import on_stop_signals
 from wolfnav.bus import BusOptions, Node
 from wolfnav.bus.service import setup_logging
 from wolfnav.controller.node import add_variant_arguments, variant_flags
@@ -144,12 +144,11 @@ def main(args: argparse.Namespace) -> int:
     node = Node("launcher", BusOptions(listen=[endpoint], mode="router", namespace=args.namespace), default_mode="router")
     stopping = {"signal": False}
 
-    def on_signal(signum, frame):
+    def on_signal(signum: int) -> None:
         stopping["signal"] = True
         node.stop.set()
 
-    signal.signal(signal.SIGINT, on_signal)
-    signal.signal(signal.SIGTERM, on_signal)
+    on_stop_signals(on_signal)
 
     monitor = RunMonitor(goal=scenario.robot.goal, goal_tolerance_m=scenario.robot.goal_tolerance_m,
                          timeout_s=args.timeout, stop_on_collision=not args.continue_on_collision)

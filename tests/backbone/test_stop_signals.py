@@ -1,0 +1,57 @@
+"""SIGINT stops a service whatever its main thread is doing (issue 18, item 8).
+
+The router that ignored SIGINT under load was stuck in its own signal handler: Python ran the
+handler in the main thread while that thread held the stop Event's internal lock (inside
+Event.wait), and the handler's Event.set() waited for that lock for ever. The test holds the lock
+on purpose while the signal arrives."""
+import subprocess
+import sys
+import textwrap
+
+import pytest
+
+pytestmark = pytest.mark.process
+
+CHILD = textwrap.dedent("""
+    import os, signal, sys, time
+    from wolfnav.bus import BusOptions, Node
+    node = Node("router", BusOptions(listen=["tcp/127.0.0.1:0"], connect=[]), strict=False)
+    node.install_signal_handlers()
+    with node.stop._cond:              # what Event.wait holds at its entry and exit
+        os.kill(os.getpid(), signal.SIGINT)
+        time.sleep(0.5)                # a Python-level handler would run here, under the lock
+    print("stopped" if node.stop.wait(5) else "not stopped", flush=True)
+    os._exit(0)
+""")
+
+
+def test_sigint_sets_stop_while_the_main_thread_holds_the_event_lock():
+    proc = subprocess.Popen([sys.executable, "-c", CHILD], stdout=subprocess.PIPE, text=True)
+    try:
+        out, _ = proc.communicate(timeout=20)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        proc.communicate()
+        pytest.fail("the signal handler deadlocked on the stop Event's lock")
+    assert out.strip() == "stopped"
+
+
+def test_router_stops_on_sigint_while_busy_loops_compete(router):
+    """The end-to-end form: routers stopped right after start, with two busy loops on the cores."""
+    import os
+    import signal
+    from tests.procs import spawn, kill
+    hogs = [subprocess.Popen([sys.executable, "-c", "while True: pass"]) for _ in range(2)]
+    try:
+        for _ in range(8):
+            proc = spawn(["router", "--listen", "tcp/127.0.0.1:0"], router)
+            assert "routing" in proc.stderr.readline().decode()
+            os.killpg(proc.pid, signal.SIGINT)
+            try:
+                assert proc.wait(10) == 0
+            finally:
+                kill(proc)
+    finally:
+        for h in hogs:
+            h.kill()
+            h.wait()
