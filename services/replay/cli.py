@@ -1,4 +1,4 @@
-"""`wolfnav replay LOG [--rate R] [--loop] [--topic KEY]... [--exclude KEY]...`: the log back on the bus.
+"""`wolfnav replay LOG|--last [--rate R] [--loop] [--topic KEY]... [--exclude KEY]...`: the log back on the bus.
 
 Every message is published byte for byte on its key (behind this replay's --namespace, not the
 recorded one) at its recorded log_time offset divided by --rate (--rate 0: as fast as possible).
@@ -16,6 +16,7 @@ import time
 from wolfnav.bus.node import Node
 from wolfnav.bus.service import add_service_arguments, run_service
 from wolfnav.errors import InputError
+from wolfnav.logs.latest import add_log_argument, chosen_log
 from wolfnav.logs.reader import read_log
 from wolfnav.replay.core import Item, duration_s, schedule
 
@@ -24,7 +25,7 @@ SPIN_S = 0.002  # sleep until this close to the deadline, then spin: ~0.1 ms tim
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("log", metavar="LOG", help="an MCAP recording")
+    add_log_argument(p)
     p.add_argument("--rate", type=float, default=1.0, help="speed against the recording (0: as fast as possible)")
     p.add_argument("--loop", action="store_true", help="start over at the end, until SIGINT")
     p.add_argument("--topic", action="append", default=[], metavar="KEY", help="replay only these keys")
@@ -77,6 +78,7 @@ def play(node: Node, items: list[Item], loop: bool, wait_s: float) -> int:
 
 
 def main(args: argparse.Namespace) -> int:
+    args.log = chosen_log(args)
     rec = read_log(args.log)
     if rec.recovered:
         print(f"wolfnav replay: note: {rec.note}", file=sys.stderr)

@@ -1,4 +1,4 @@
-"""`wolfnav report LOG [--json] [--plot FILE.png]`: metrics of a run from its recording alone.
+"""`wolfnav report LOG|--last [--json] [--plot FILE.png]`: metrics of a run from its recording alone.
 
 Exit 0 whenever the log could be read (a run that missed its goal is reported, not failed);
 2 on a missing or non-MCAP file. A recovered (killed-recorder) log gets a one-line note on stderr.
@@ -9,12 +9,13 @@ import argparse
 import json
 import sys
 
+from wolfnav.logs.latest import add_log_argument, chosen_log
 from wolfnav.logs.reader import read_log
 from wolfnav.report.metrics import run_metrics
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("log", metavar="LOG", help="an MCAP recording")
+    add_log_argument(p)
     p.add_argument("--json", action="store_true", help="the metrics as one JSON object on stdout")
     p.add_argument("--plot", metavar="FILE.png", help="draw map, obstacles, plans and trajectory")
     p.add_argument("--robot-radius", type=float, metavar="M",
@@ -28,6 +29,7 @@ def _line(name: str, value) -> str:
 
 
 def main(args: argparse.Namespace) -> int:
+    args.log = chosen_log(args)
     log = read_log(args.log)
     if log.recovered:
         print(f"wolfnav report: note: {log.note}", file=sys.stderr)

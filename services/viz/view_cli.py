@@ -1,4 +1,4 @@
-"""`wolfnav view LOG [-o FILE.rrd]`: a recording as a Rerun recording (entities: wolfnav.viz.rerun_log).
+"""`wolfnav view LOG|--last [-o FILE.rrd]`: a recording as a Rerun recording (entities: wolfnav.viz.rerun_log).
 
 With -o, or without a display, it writes the .rrd (default: LOG with the .rrd suffix); with a
 display and no -o it spawns the Rerun viewer and streams to it.
@@ -9,12 +9,13 @@ import argparse
 import sys
 from pathlib import Path
 
+from wolfnav.logs.latest import add_log_argument, chosen_log
 from wolfnav.logs.reader import read_log
 from wolfnav.viz.rerun_log import RerunLogger, has_display
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("log", metavar="LOG", help="an MCAP recording")
+    add_log_argument(p)
     p.add_argument("-o", "--output", metavar="FILE.rrd", help="write a .rrd instead of opening the viewer")
 
 
@@ -45,6 +46,7 @@ def convert(log_path: str, rrd_path: str | None, spawn: bool = False) -> int:
 
 
 def main(args: argparse.Namespace) -> int:
+    args.log = chosen_log(args)
     spawn = args.output is None and has_display()
     out = args.output or str(Path(args.log).with_suffix(".rrd"))
     n = convert(args.log, None if spawn else out, spawn)

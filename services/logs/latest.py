@@ -1,0 +1,42 @@
+"""`LOG | --last`: the recording a report, view or replay works on.
+
+`--last` picks the newest recording directly under logs/ (by modification time), so the README
+never needs a glob such as logs/paper-s2-*.mcap, which matches twice after a second run. A
+recorder restart's continuation files (`<log>.partN.mcap`) are not candidates: they hold the
+tail of a run whose first part is the recording.
+"""
+from __future__ import annotations
+
+import argparse
+import re
+from pathlib import Path
+
+from wolfnav.errors import InputError
+
+LOGS_DIR = Path("logs")
+_PART = re.compile(r"\.part\d+$")
+
+
+def add_log_argument(p: argparse.ArgumentParser) -> None:
+    p.add_argument("log", nargs="?", metavar="LOG", help="an MCAP recording (or --last)")
+    p.add_argument("--last", action="store_true",
+                   help=f"the newest recording under {LOGS_DIR}/ (relative to the current directory)")
+
+
+def newest_recording(logs_dir: Path = LOGS_DIR) -> Path:
+    """The most recently modified `*.mcap` directly in logs_dir, ties broken by name."""
+    found = [p for p in logs_dir.glob("*.mcap") if p.is_file() and not _PART.search(p.stem)]
+    if not found:
+        raise InputError(f"no recording (*.mcap) in {logs_dir}/", field="--last")
+    return max(found, key=lambda p: (p.stat().st_mtime_ns, p.name))
+
+
+def chosen_log(args: argparse.Namespace, logs_dir: Path = LOGS_DIR) -> str:
+    """args.log, or the newest recording for --last; exactly one of them must be given."""
+    if args.log and args.last:
+        raise InputError("give LOG or --last, not both", field="--last")
+    if args.last:
+        return str(newest_recording(logs_dir))
+    if not args.log:
+        raise InputError("no recording given: name LOG or use --last", field="LOG")
+    return args.log
