@@ -1,4 +1,4 @@
-# One service per process plus a zenoh router, for multi-host use (CONTRACT §1).
+# One service per process plus a zenoh router, for multi-host use (docs/interfaces.md §1).
 # On several machines: run `router` where every host can reach it and set WOLFNAV_CONNECT on the
 # others to tcp/<router-host>:7447; each service below can run on any host.
 # The recording lands in the `recordings` volume.

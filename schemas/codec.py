@@ -2,7 +2,7 @@
 
 Built on rosbags' ROS 2 Jazzy type store (the standard types) plus our own .msg files under
 schemas/msg/<package>/msg/, registered at import. Payloads are CDR little-endian with the 4-byte
-encapsulation header 00 01 00 00, the bytes zenoh-bridge-ros2dds carries (CONTRACT §3).
+encapsulation header 00 01 00 00, the bytes zenoh-bridge-ros2dds carries (docs/interfaces.md §3).
 Primitive arrays come and go as numpy arrays.
 
 `decode` is strict: a payload that is truncated, too long, of another type, or carries NaN/inf in

@@ -1,4 +1,4 @@
-"""Errors that map to the exit statuses of CONTRACT §2."""
+"""Errors that map to the exit statuses of docs/interfaces.md §2."""
 from __future__ import annotations
 
 

@@ -1,4 +1,4 @@
-"""The one table of bus keys: type, publishers, subscribers (CONTRACT §3).
+"""The one table of bus keys: type, publishers, subscribers (docs/interfaces.md §3).
 
 Keys are written nowhere else. A service asks this table what it may publish and subscribe; the
 node refuses anything else, and a test checks that every subscribed key has a publisher.

@@ -1,4 +1,4 @@
-"""The scenario model: plain dataclasses, SI units, angles in radians (CONTRACT §5).
+"""The scenario model: plain dataclasses, SI units, angles in radians (docs/interfaces.md §5).
 
 `wolfnav.sim2d.scenario` loads and validates TOML into these; everything else (world, map server,
 planner, launcher) reads only these types, never the TOML.

@@ -1,4 +1,4 @@
-"""Motion, exactly as time functions: the robot's unicycle step and moving obstacles (CONTRACT §5).
+"""Motion, exactly as time functions: the robot's unicycle step and moving obstacles (docs/interfaces.md §5).
 
 Pure functions of their arguments; the world calls them every physics step, and anything else
 (a planner predicting obstacles, a test) can call them with any t.
@@ -29,7 +29,7 @@ def unicycle_step(x: float, y: float, theta: float, v: float, w: float, dt: floa
 
 
 def obstacle_position(obstacle: Obstacle, t: float) -> tuple[float, float]:
-    """Where `obstacle`'s center is at sim time t (seconds), per CONTRACT §5.
+    """Where `obstacle`'s center is at sim time t (seconds), per docs/interfaces.md §5.
 
     Static: its center. Constant velocity: center + velocity·t, for ever (walls do not stop it).
     Waypoints: the closed loop w0 → w1 → … → w_last → w0 at `speed`, at w0 at t = 0.

@@ -1,4 +1,4 @@
-"""Scenario files (CONTRACT §5): TOML in, validated `wolfnav.sim2d.model.Scenario` out.
+"""Scenario files (docs/interfaces.md §5): TOML in, validated `wolfnav.sim2d.model.Scenario` out.
 
     load_scenario("paper-s2")          # a packaged name: sim2d/scenarios/paper-s2.toml
     load_scenario("my/world.toml")     # or a path

@@ -11,7 +11,7 @@ reads the wall clock, and the only randomness (lidar noise) comes from a Generat
 
 How motion and physics split: pymunk does not integrate anything. Each step the base turns the
 command into (v, ω) (wolfnav.sim2d.base), the pose advances by the exact unicycle arc (formula 21 with
-vy = 0, wolfnav.sim2d.motion.unicycle_step), moving obstacles are placed where CONTRACT §5 puts them at
+vy = 0, wolfnav.sim2d.motion.unicycle_step), moving obstacles are placed where docs/interfaces.md §5 puts them at
 the new t (wolfnav.sim2d.motion.obstacle_position), and the robot and the obstacles are kinematic bodies
 set to those poses. pymunk's step then only finds contacts: a contact that begins between the robot
 and an obstacle or a wall is a collision (counted, with its time and what was hit). Robots pass

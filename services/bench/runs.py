@@ -1,7 +1,7 @@
 """Run `wolfnav run ... --json` as a child process and read its summary; several at once with `run_many`.
 
     spec = RunSpec("paper-dyn-6", controller="dwa", seed=2, record="logs/bench/x.mcap")
-    summary = run_one(spec)                 # the run's JSON keys (CONTRACT §2) plus wall_s, exit_code
+    summary = run_one(spec)                 # the run's JSON keys (docs/interfaces.md §2) plus wall_s, exit_code
     summaries = run_many(specs, jobs=2, on_done=lambda spec, summary: ...)
 
 Each run is its own launcher with its own router on a free port, so runs do not share a bus and

@@ -4,7 +4,7 @@
 The controller normalises every critic's raw costs over the admissible candidates to [0, 1]
 (min-max, with a per-critic `resolution` below which a spread is not stretched to the full range),
 multiplies by `weight_in(context)` and sums: formula (25) for dwa, (33) for idwa. The paper prints
-Obs and Vel as goods; here each is turned into a cost (FORMULAS.md, Sec. 4).
+Obs and Vel as goods; here each is turned into a cost (docs/formulas.md, Sec. 4).
 
 A new term is a new subclass; the paper's additions are `AdaptiveSpeedCritic` (ξ replaces the
 speed weight, (29)) and `PathOffsetCritic` (Mis, (30)-(32)).

@@ -1,6 +1,6 @@
 """Dense obstacle areas and the adaptive speed weight ξ of IDWA (Sec. 5.1, formulas 26 to 29).
 
-Readings taken (FORMULAS.md leaves them open):
+Readings taken (docs/formulas.md leaves them open):
 - (26) is applied to lidar returns: adjacent returns closer than `cluster_join_m` are one obstacle
   (a cluster); the gap between two neighbouring obstacles is D_ab between the facing end returns of
   their clusters. A gap is dense when D_ab <= dense_gap_factor · 2 · R_c, R_c = radius + margin.

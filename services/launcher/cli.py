@@ -1,5 +1,5 @@
 """`wolfnav run [SCENARIO]`: every service as its own OS process, the robot driven to the goal,
-everyone stopped, a summary printed (CONTRACT §2).
+everyone stopped, a summary printed (docs/interfaces.md §2).
 
 The launcher's own session is the router (on a free loopback port) that all services connect to;
 peers then link directly by gossip. It starts the recorder, map server, planner, controller (and

@@ -6,7 +6,7 @@ same result. Positions are clipped to the box [lower, upper] after every move.
 
 Entry calls: `gwo(...)`, `gsgwo(...)`, `pso(...)`, or `optimize(name, ...)` with a name of
 `OPTIMIZERS`. Each returns an `OptResult` (best x, best cost, convergence curve, evaluations).
-Formula numbers are those of Liu et al., Electronics 2025, 14(2), 302 (see FORMULAS.md).
+Formula numbers are those of Liu et al., Electronics 2025, 14(2), 302 (docs/formulas.md).
 """
 from __future__ import annotations
 
@@ -43,7 +43,7 @@ class GSGWOConfig:
     pm1: float = 0.5  # mutation probability, upper bound
     pm2: float = 0.05  # mutation probability, lower bound
     cooling: float = 0.85  # lambda of (18)
-    # Readings where the paper is not clear (FORMULAS.md); the defaults are the strict ones.
+    # Readings where the paper is not clear (docs/formulas.md); the defaults are the strict ones.
     t0: str = "alpha"  # (17) T0 = |f_alpha| / ln 5 ("alpha"), or the pack's spread (mean - alpha) / ln 5
     mutation: str = "uniform"  # (14) y_n uniform in the bounds, or "local": uniform in x_n +- (a/a2) half-width,
     #                           or "pack": uniform in [min, max] of component n over the pack
@@ -109,7 +109,7 @@ def adaptive_probability(goodness: np.ndarray, g_avg: float, g_max: float, p_hi:
     """Formulas (15)/(16): P = (p_hi + p_lo)/2 cos(pi/2 (g - g_avg)/(g_max - g_avg)) for g >= g_avg,
     else p_hi.
 
-    Reading (FORMULAS.md): g is a goodness (larger is better; we pass the negated cost), g_avg and
+    Reading (docs/formulas.md): g is a goodness (larger is better; we pass the negated cost), g_avg and
     g_max the pack's mean and best. Taken literally the cosine reaches 0 at the best wolf, below the
     stated lower bound, so the result is clamped to [p_lo, p_hi]. A pack of equal wolves
     (g_max == g_avg) gets the middle value (p_hi + p_lo)/2.
@@ -158,7 +158,7 @@ def crossover_mutation(X: np.ndarray, costs: np.ndarray, lower: np.ndarray, uppe
     """Formulas (9)-(14): the offspring X' of one generation (only the wolves that changed).
 
     Crossover: the pack is paired at random; a pair (X1, X2) crosses with probability Pc of the
-    better parent's goodness (FORMULAS.md) by exchanging the one component at a random position n,
+    better parent's goodness (docs/formulas.md) by exchanging the one component at a random position n,
     as (12)/(13) print it. Mutation: each wolf X3, with its own Pm, yields a copy whose component n
     is uniform in the bounds (14). Unchanged copies are left out so the merge keeps no duplicates.
     With cfg.mutation == "local" (not the paper's) component n is instead uniform in

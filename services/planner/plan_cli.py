@@ -1,4 +1,4 @@
-"""`wolfnav plan SCENARIO`: one offline global plan on the scenario's static map (CONTRACT §2).
+"""`wolfnav plan SCENARIO`: one offline global plan on the scenario's static map (docs/interfaces.md §2).
 
 Builds the grid itself (wolfnav.mapserver.raster.rasterize), no bus. Exit 0 with a feasible plan,
 1 when infeasible (the reason is printed, and in --json), 2 on bad input.
@@ -34,7 +34,7 @@ def _check(args: argparse.Namespace) -> None:
 
 
 def result_json(result: PlanResult, raw: bool = False) -> dict:
-    """The CONTRACT §2 `plan --json` object (reason only when infeasible)."""
+    """The docs/interfaces.md §2 `plan --json` object (reason only when infeasible)."""
     path = result.path(raw)
     length = result.length_m if raw else result.post_length_m
     doc = {

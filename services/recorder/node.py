@@ -1,4 +1,4 @@
-"""`wolfnav recorder`: every key under the namespace into MCAP (CONTRACT §4).
+"""`wolfnav recorder`: every key under the namespace into MCAP (docs/interfaces.md §4).
 
 zenoh's callback only stamps and queues (an unbounded queue: nothing is dropped, memory absorbs
 bursts); the service loop writes, flushes every `--flush-s` (default 0.5 s, so a SIGKILL loses

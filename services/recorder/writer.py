@@ -1,4 +1,4 @@
-"""The MCAP layout of a wolfnav recording (CONTRACT §4), written with the `mcap` library.
+"""The MCAP layout of a wolfnav recording (docs/interfaces.md §4), written with the `mcap` library.
 
 - profile `ros2`; one channel per bus key, topic `/` + key (the namespace is left out of the
   topic and kept in the `wolfnav` metadata record as `namespace`);

@@ -207,6 +207,6 @@ SUMMARY_KEYS = ("reached", "collisions", "time_s", "path_length_m", "min_clearan
 
 
 def summary(log: Log, **kw) -> dict[str, Any]:
-    """The `wolfnav run --json` keys (CONTRACT §2), from the same definitions."""
+    """The `wolfnav run --json` keys (docs/interfaces.md §2), from the same definitions."""
     full = run_metrics(log, **kw)
     return {k: full[k] for k in SUMMARY_KEYS}

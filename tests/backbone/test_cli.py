@@ -1,4 +1,4 @@
-"""Every command of CONTRACT §2 exists and answers --help; bad usage exits 2 without a traceback."""
+"""Every command of docs/interfaces.md §2 exists and answers --help; bad usage exits 2 without a traceback."""
 import subprocess
 
 import pytest
@@ -6,15 +6,15 @@ import pytest
 from wolfnav.cli import COMMANDS
 from tests.procs import REPO, wolfnav_cmd
 
-CONTRACT_COMMANDS = {"run", "plan", "replay", "report", "view", "bench", "scenarios", "sim", "mapserver",
+DOCUMENTED_COMMANDS = {"run", "plan", "replay", "report", "view", "bench", "scenarios", "sim", "mapserver",
                      "planner", "controller", "recorder", "viz", "router"}
 
 
 def test_every_contract_command_is_in_the_table():
-    assert CONTRACT_COMMANDS <= set(COMMANDS)
+    assert DOCUMENTED_COMMANDS <= set(COMMANDS)
 
 
-@pytest.mark.parametrize("name", sorted(CONTRACT_COMMANDS))
+@pytest.mark.parametrize("name", sorted(DOCUMENTED_COMMANDS))
 def test_help(name):
     r = subprocess.run(wolfnav_cmd(name, "--help"), cwd=REPO, capture_output=True, text=True, timeout=60)
     assert r.returncode == 0, r.stderr
@@ -26,7 +26,7 @@ def test_help(name):
 
 def test_top_level_help_and_unknown_command():
     r = subprocess.run(wolfnav_cmd("--help"), cwd=REPO, capture_output=True, text=True, timeout=60)
-    assert r.returncode == 0 and all(c in r.stdout for c in CONTRACT_COMMANDS)
+    assert r.returncode == 0 and all(c in r.stdout for c in DOCUMENTED_COMMANDS)
     r = subprocess.run(wolfnav_cmd("fly"), cwd=REPO, capture_output=True, text=True, timeout=60)
     assert r.returncode == 2 and "unknown command 'fly'" in r.stderr and "Traceback" not in r.stderr
 

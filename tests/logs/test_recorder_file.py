@@ -1,4 +1,4 @@
-"""The recorder's file: the ros2 MCAP layout of CONTRACT §4, read back by the mcap tools."""
+"""The recorder's file: the ros2 MCAP layout of docs/interfaces.md §4, read back by the mcap tools."""
 from __future__ import annotations
 
 import pytest

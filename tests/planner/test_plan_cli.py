@@ -1,4 +1,4 @@
-"""`wolfnav plan`: --json keys, exit codes 0 / 1 / 2 (CONTRACT §2)."""
+"""`wolfnav plan`: --json keys, exit codes 0 / 1 / 2 (docs/interfaces.md §2)."""
 import json
 
 import pytest

@@ -1,4 +1,4 @@
-"""The unicycle (formula 21) and the moving obstacles' motion (CONTRACT §5)."""
+"""The unicycle (formula 21) and the moving obstacles' motion (docs/interfaces.md §5)."""
 from __future__ import annotations
 
 import math

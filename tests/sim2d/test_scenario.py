@@ -1,4 +1,4 @@
-"""Scenario loading (CONTRACT §5): good files load to the model, every bad one names its field."""
+"""Scenario loading (docs/interfaces.md §5): good files load to the model, every bad one names its field."""
 from __future__ import annotations
 
 import json
