@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import argparse
 import re
+import sys
 from pathlib import Path
 
 from wolfnav.errors import InputError
@@ -31,12 +32,16 @@ def newest_recording(logs_dir: Path = LOGS_DIR) -> Path:
     return max(found, key=lambda p: (p.stat().st_mtime_ns, p.name))
 
 
-def chosen_log(args: argparse.Namespace, logs_dir: Path = LOGS_DIR) -> str:
-    """args.log, or the newest recording for --last; exactly one of them must be given."""
+def chosen_log(args: argparse.Namespace, logs_dir: Path = LOGS_DIR, command: str = "") -> str:
+    """args.log, or the newest recording for --last; exactly one of them must be given.
+    With `command`, the file --last chose is named on stderr (stdout may be --json)."""
     if args.log and args.last:
         raise InputError("give LOG or --last, not both", field="--last")
     if args.last:
-        return str(newest_recording(logs_dir))
+        path = str(newest_recording(logs_dir))
+        if command:
+            print(f"wolfnav {command}: --last is {path}", file=sys.stderr)
+        return path
     if not args.log:
         raise InputError("no recording given: name LOG or use --last", field="LOG")
     return args.log

@@ -78,7 +78,7 @@ def play(node: Node, items: list[Item], loop: bool, wait_s: float) -> int:
 
 
 def main(args: argparse.Namespace) -> int:
-    args.log = chosen_log(args)
+    args.log = chosen_log(args, command="replay")
     rec = read_log(args.log)
     if rec.recovered:
         print(f"wolfnav replay: note: {rec.note}", file=sys.stderr)

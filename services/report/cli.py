@@ -29,7 +29,7 @@ def _line(name: str, value) -> str:
 
 
 def main(args: argparse.Namespace) -> int:
-    args.log = chosen_log(args)
+    args.log = chosen_log(args, command="report")
     log = read_log(args.log)
     if log.recovered:
         print(f"wolfnav report: note: {log.note}", file=sys.stderr)

@@ -46,7 +46,7 @@ def convert(log_path: str, rrd_path: str | None, spawn: bool = False) -> int:
 
 
 def main(args: argparse.Namespace) -> int:
-    args.log = chosen_log(args)
+    args.log = chosen_log(args, command="view")
     spawn = args.output is None and has_display()
     out = args.output or str(Path(args.log).with_suffix(".rrd"))
     n = convert(args.log, None if spawn else out, spawn)

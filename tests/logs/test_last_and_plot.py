@@ -62,6 +62,7 @@ def test_report_and_view_last_take_the_newest_of_two_runs(tmp_path):
     out = _run(tmp_path, "report", "--last", "--json")
     assert out.returncode == 0, out.stderr
     assert json.loads(out.stdout.splitlines()[-1])["reached"] is True
+    assert out.stderr.strip() == "wolfnav report: --last is logs/paper-s1-20261216T100000Z.mcap"
     text = _run(tmp_path, "report", "--last")
     assert text.returncode == 0 and text.stdout.splitlines()[0] == "logs/paper-s1-20261216T100000Z.mcap"
     view = _run(tmp_path, "view", "--last", "-o", "run.rrd")
