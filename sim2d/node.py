@@ -40,6 +40,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--seed", type=int, default=0, metavar="N", help="seed of the lidar noise (default 0)")
     p.add_argument("--lockstep-timeout", type=float, default=LOCKSTEP_TIMEOUT_S, metavar="S",
                    help=f"lockstep: wall seconds a tick waits for its cmd_vel (default {LOCKSTEP_TIMEOUT_S:g})")
+    p.add_argument("--continue-on-collision", action="store_true",
+                   help="lockstep: time goes on after a contact (default: it stops at the control tick "
+                        "after the first contact, as it does at the goal)")
     add_service_arguments(p)
 
 
@@ -50,10 +53,11 @@ def main(args: argparse.Namespace) -> int:
         raise InputError(f"must be a finite number > 0, not {args.lockstep_timeout}", field="--lockstep-timeout")
     scenario = load_scenario(args.scenario)  # bad input fails here, before any session opens
     return run_service("sim", args, lambda node: serve(node, Sim(scenario, args.seed), args.rate,
-                                                       args.lockstep_timeout))
+                                                       args.lockstep_timeout, not args.continue_on_collision))
 
 
-def serve(node: Node, sim: Sim, rate: float, lockstep_timeout_s: float = LOCKSTEP_TIMEOUT_S) -> int:
+def serve(node: Node, sim: Sim, rate: float, lockstep_timeout_s: float = LOCKSTEP_TIMEOUT_S,
+          stop_on_collision: bool = True) -> int:
     """Run the sim on `node` until node.stop is set."""
     handler = SimHandler(sim, lockstep=rate == 0.0, dropped_commands=lambda: node.dropped["cmd_vel"])
     pubs = {key: node.publisher(key) for key in topics.publishes("sim")}
@@ -77,7 +81,7 @@ def serve(node: Node, sim: Sim, rate: float, lockstep_timeout_s: float = LOCKSTE
     publish(handler.start())
     log.info("%s: running (%s)", sim.scenario.name, "lockstep" if handler.lockstep else f"rate {rate:g}")
     if handler.lockstep:
-        _lockstep(node, handler, publish, feed, lockstep_timeout_s)
+        _lockstep(node, handler, publish, feed, lockstep_timeout_s, stop_on_collision)
     else:
         _paced(node, handler, publish, feed, rate)
     return 0
@@ -94,14 +98,18 @@ def _wait_for_plan(node: Node, handler: SimHandler, publish, feed) -> None:
         feed(node.next_event(max(next_s - now, 1e-4)))
 
 
-def _lockstep(node: Node, handler: SimHandler, publish, feed, timeout_s: float) -> None:
+def _lockstep(node: Node, handler: SimHandler, publish, feed, timeout_s: float,
+              stop_on_collision: bool = True) -> None:
     at_tick = False  # just past a control tick: the pose is the one its sim/status reported
     while not node.stop.is_set():
         if handler.awaiting is None:
-            if at_tick and handler.goal_reached():
-                # The run is over: time stops here, so that two lockstep runs record the same
-                # sequence however long the launcher takes to stop everyone.
-                log.info("goal reached at t = %.2f s: lockstep time stops", handler.t)
+            ended = "goal reached" if handler.goal_reached() else (
+                "contact" if stop_on_collision and handler.sim.collisions else None)
+            if at_tick and ended:
+                # The run is over: time stops here (that tick's sim/status reported it), so that two
+                # lockstep runs record the same sequence however long the launcher takes to stop
+                # everyone; after a contact the launcher ends the run unless told to go on.
+                log.info("%s at t = %.2f s: lockstep time stops", ended, handler.t)
                 while not node.stop.is_set():
                     feed(node.next_event(0.1))
                 return

@@ -89,7 +89,10 @@ def _services(args, scenario, scenario_ref: str, record: Path | None, logs_dir: 
             # Headless: keep the live view as a file beside the log instead of a viewer window.
             viz += ["-o", str((record or logs_dir / scenario.name).with_suffix(".rrd"))]
         out.append(svc("viz", viz))
-    out.append(svc("sim", ["sim", scenario_ref, "--rate", f"{args.rate:g}", "--seed", str(args.seed)], restartable=False))
+    sim_args = ["sim", scenario_ref, "--rate", f"{args.rate:g}", "--seed", str(args.seed)]
+    if args.continue_on_collision:
+        sim_args.append("--continue-on-collision")
+    out.append(svc("sim", sim_args, restartable=False))
     return out
 
 
