@@ -13,6 +13,7 @@ SUITES = {
     "functions": "Table 3: GWO, GWO1, GWO2, GSGWO, PSO on the seven benchmark functions",
     "planning": "Table 5: GSGWO, GWO, PSO path planning on paper-s1 against the exact shortest path",
     "dynamic": "Sec. 7.2: DWA against the fusion with 1 to 6 moving obstacles (Fig. 9, 10)",
+    "chaos": "issue 18: runs under random kills, stops, garbage floods, far goals and bad maps",
     "perf": "performance: codec, bus, sim, planner, controller, recorder, end to end",
 }
 
