@@ -74,7 +74,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help="faults fall in sim seconds 0.5 .. S after the start (default 10)")
     p.add_argument("--plan", default="", metavar="KIND[:TARGET]@T,...",
                    help="the same faults in every run instead of random ones, e.g. flood:map@1,kill:controller@3")
-    p.add_argument("--timeout", type=float, default=60.0, metavar="S", help="sim seconds per run (default 60)")
+    p.add_argument("--timeout", type=float, default=40.0, metavar="S",
+                   help="sim seconds per run (default 40; paper-s1 takes 15 undisturbed)")
     p.add_argument("--wall-limit", type=float, default=240.0, metavar="S",
                    help="wall seconds before a run is stopped as hung (default 240)")
     p.add_argument("--out", default="logs/bench", help="folder for JSON, tables and run folders (default logs/bench)")
@@ -289,6 +290,17 @@ def _read_from(path: Path, offset: int) -> str:
         return ""
 
 
+# Launchers and service pids of runs in progress: a bench interrupted in a way that skips its
+# `finally` (a test's timeout) leaves nothing behind if its caller calls stop_leftovers().
+_LIVE: dict[int, tuple[subprocess.Popen, dict[int, "Incarnation"]]] = {}
+
+
+def stop_leftovers() -> None:
+    for launcher, incarnations in list(_LIVE.values()):
+        _finish_launcher(launcher, incarnations)
+    _LIVE.clear()
+
+
 def launch_argv(ctx: RunContext, timeout_s: float) -> list[str]:
     return [sys.executable, "-m", "wolfnav.cli", "run", ctx.scenario, "--rate", f"{ctx.rate:g}",
             "--seed", str(ctx.seed), "--timeout", f"{timeout_s:g}", "--json", "--quiet",
@@ -307,6 +319,7 @@ def run_chaos(ctx: RunContext, timeout_s: float, wall_limit_s: float) -> dict:
     incarnations: dict[int, Incarnation] = {}
     stopped: dict[int, float] = {}  # pid -> wall time of its SIGCONT
     tap = None
+    _LIVE[launcher.pid] = (launcher, incarnations)
     try:
         state = _wait_state(ctx.services_dir / "run.json", launcher)
         if state is None:
@@ -332,6 +345,7 @@ def run_chaos(ctx: RunContext, timeout_s: float, wall_limit_s: float) -> dict:
         for pid in stopped:
             _signal(pid, signal.SIGCONT)
         _finish_launcher(launcher, incarnations)
+        _LIVE.pop(launcher.pid, None)
         if tap is not None:
             obs["tap"] = {"sample_wall_ns": tap.sample_wall_ns, "cmd_vel_mono": tap.cmd_vel_mono,
                           "alive_up": tap.alive_up, "sent": tap.sent, "sim_t": tap.sim_t}
