@@ -23,11 +23,13 @@ exists for; the traceback's last line is kept), `crash` (a traceback, no input f
 `exit` (no traceback); the launcher's restarts; per kill whether the service came back, the time
 from the kill to its liveliness token and to the next cmd_vel, and for a recorder the messages in
 the parts before and after and those the bus carried while no recorder was there (`lost`);
-tracebacks that services logged and survived.
+tracebacks that services logged and survived; per stop, the cmd_vel sent in the 0.3 s after
+SIGCONT (a controller answering every scan queued while it was stopped sends a burst).
 
 Output under --out (default logs/bench): chaos-<utc>.json (write_json), chaos-<utc>.txt (the
 tables), the runs' recordings and service logs in chaos-<utc>/. Exit 0 when no service died from
-input or crashed, every kill was recovered and no run claimed a wrong success; 1 otherwise.
+input or crashed, every kill was recovered, no run hung (`--wall-limit`) and no run claimed a
+wrong success; 1 otherwise.
 """
 from __future__ import annotations
 
@@ -49,9 +51,12 @@ from pathlib import Path
 import numpy as np
 
 from wolfnav.bench import chaos_logs, chaos_payloads
-from wolfnav.bench.report import Progress, print_table, write_json
+from wolfnav.bench.report import Progress, parse_names, print_table, write_json
 
 KINDS = ("kill", "stop", "flood", "far_goal", "bad_map", "fake_success")
+# How often each kind is drawn. A fake success ends the run at once (while the verdict trusts it),
+# so it is drawn rarely and always comes last; kills and floods, the commonest faults, most often.
+WEIGHTS = {"kill": 3.0, "stop": 2.0, "flood": 3.0, "far_goal": 1.0, "bad_map": 1.0, "fake_success": 0.5}
 INPUT_KINDS = frozenset({"flood", "far_goal", "bad_map", "fake_success"})
 KILLABLE = ("recorder", "mapserver", "planner", "controller")
 STOPPABLE = KILLABLE + ("sim",)
@@ -59,8 +64,9 @@ FLOOD_SIZE = 60  # payloads per flood
 FLOOD_SPACING_S = 0.01
 STATE_TIMEOUT_S = 90.0  # wall seconds for the launcher to write run.json
 POLL_S = 0.05
+BURST_S = 0.3  # wall seconds after a SIGCONT in which cmd_vel are counted (issue 18, item 7)
 RUN_COLUMNS = ["run", "mode", "outcome", "ground_truth", "faults", "restarts", "deaths", "kills_recovered",
-               "recover_s", "lost_msgs", "wall_s"]
+               "recover_s", "lost_msgs", "stop_burst", "wall_s"]
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
@@ -76,8 +82,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help="the same faults in every run instead of random ones, e.g. flood:map@1,kill:controller@3")
     p.add_argument("--timeout", type=float, default=40.0, metavar="S",
                    help="sim seconds per run (default 40; paper-s1 takes 15 undisturbed)")
-    p.add_argument("--wall-limit", type=float, default=240.0, metavar="S",
-                   help="wall seconds before a run is stopped as hung (default 240)")
+    p.add_argument("--wall-limit", type=float, default=120.0, metavar="S",
+                   help="wall seconds before a run is stopped as hung (default 120)")
     p.add_argument("--out", default="logs/bench", help="folder for JSON, tables and run folders (default logs/bench)")
 
 
@@ -87,7 +93,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 class Fault:
     kind: str
     at_s: float  # sim seconds after the start
-    target: str = ""  # service (kill, stop) or bus key (flood); "" = drawn when injected
+    target: str = ""  # service (kill, stop) or bus key (flood); "" = drawn by prepare()
     duration_s: float = 0.0  # stop: wall seconds before SIGCONT
     injected_sim_s: float | None = None  # when it went out, None when the run ended first
     injected_mono: float | None = None
@@ -102,32 +108,22 @@ class Fault:
 
 
 def draw_plan(rng: np.random.Generator, kinds: list[str], per_run: int, window_s: float) -> list[Fault]:
-    from wolfnav import topics
-
+    """`per_run` faults of the given kinds at random sim times, targets and payloads drawn."""
+    weights = np.array([WEIGHTS[k] for k in kinds])
+    drawn = list(rng.choice(kinds, size=per_run, p=weights / weights.sum())) if per_run else []
+    drawn.sort(key=lambda k: k == "fake_success")  # stable: the others keep their draw order
     faults = []
-    for at in sorted(rng.uniform(0.5, max(0.6, window_s), per_run)):
-        kind = kinds[int(rng.integers(len(kinds)))]
-        f = Fault(kind, round(float(at), 2))
-        if kind == "kill":
-            f.target = KILLABLE[int(rng.integers(len(KILLABLE)))]
-        elif kind == "stop":
-            f.target = STOPPABLE[int(rng.integers(len(STOPPABLE)))]
+    for kind, at in zip(drawn, sorted(rng.uniform(0.5, max(0.6, window_s), per_run))):
+        f = Fault(str(kind), round(float(at), 2))
+        if f.kind == "stop":
             f.duration_s = round(float(rng.uniform(0.5, 3.0)), 2)
-        elif kind == "flood":
-            keys = list(topics.TOPICS)
-            f.target = keys[int(rng.integers(len(keys)))]
+        prepare(f, rng)
         faults.append(f)
     return faults
 
 
 def parse_kinds(text: str) -> list[str]:
-    from wolfnav.errors import InputError
-
-    kinds = [k.strip() for k in text.split(",") if k.strip()]
-    bad = [k for k in kinds if k not in KINDS]
-    if not kinds or bad:
-        raise InputError(f"unknown fault kind(s) {bad or text!r}; choose from {', '.join(KINDS)}", field="--faults")
-    return kinds
+    return parse_names(text, KINDS, "--faults", "fault kind")
 
 
 def parse_plan(text: str) -> list[Fault]:
@@ -214,7 +210,7 @@ class Tap:
         self._pubs[key].put(payload)
 
     def put_all(self, payloads: list[tuple[str, bytes]], spacing_s: float) -> None:
-        """Send in a thread of its own, `spacing_s` apart; `flush` waits for every such thread."""
+        """Send in a thread of its own, `spacing_s` apart (close() waits for them)."""
         def send() -> None:
             for key, payload in payloads:
                 if self.node.stop.is_set():
@@ -239,7 +235,7 @@ class Incarnation:
     """One process of a service, from the pid the launcher wrote to its end."""
     service: str
     pid: int
-    log_from: int  # byte offset in the service's log when the bench first saw the pid
+    log_from: int  # byte offset in the service's log (appended to by every restart) where its share starts
     started_mono: float
     ended_mono: float | None = None
     log_text: str = ""  # its part of the log, read when it ended
@@ -256,7 +252,6 @@ class RunContext:
     scenario: str
     folder: Path
     faults: list[Fault]
-    rng: np.random.Generator
     record: Path = field(init=False)
     services_dir: Path = field(init=False)
 
@@ -317,7 +312,7 @@ def run_chaos(ctx: RunContext, timeout_s: float, wall_limit_s: float) -> dict:
                                     start_new_session=True)
     obs = {"incarnations": [], "stopped": [], "kills": [], "hung": False, "state_missing": False}
     incarnations: dict[int, Incarnation] = {}
-    stopped: dict[int, float] = {}  # pid -> wall time of its SIGCONT
+    stopped: dict[int, float] = {}  # pid -> monotonic time of its SIGCONT
     tap = None
     _LIVE[launcher.pid] = (launcher, incarnations)
     try:
@@ -337,6 +332,9 @@ def run_chaos(ctx: RunContext, timeout_s: float, wall_limit_s: float) -> dict:
                     if now >= resume_at:
                         _signal(pid, signal.SIGCONT)
                         del stopped[pid]
+                        for entry in obs["stopped"]:
+                            if entry["pid"] == pid and "resumed_mono" not in entry:
+                                entry["resumed_mono"] = time.monotonic()
                 while pending and tap.sim_t >= pending[0].at_s:
                     _inject(pending.pop(0), incarnations, tap, stopped, obs)
                 time.sleep(POLL_S)
@@ -494,8 +492,10 @@ def assess(ctx: RunContext, obs: dict, goal: tuple[float, float], tolerance_m: f
     exits = chaos_logs.launcher_exits(obs["launcher_log"] + "\n" + str(summary.get("reason", "")))
     report = {"run": ctx.index, "rate": ctx.rate, "seed": ctx.seed, "scenario": ctx.scenario,
               "exit_code": obs["exit_code"], "wall_s": round(obs["wall_s"], 1), "hung": obs["hung"],
+              "sim_s_reached": round(tap["sim_t"], 2),
               "reached": bool(summary.get("reached")), "reason": summary.get("reason", ""),
-              "summary": summary or None, "restarts": summary.get("restarts", {}),
+              "summary": summary or None,
+              "restarts": summary.get("restarts") or chaos_logs.launcher_restarts(obs["launcher_log"]),
               "faults": [f.public() for f in ctx.faults]}
     if not summary:
         tb = chaos_logs.last_traceback(obs["launcher_log"])
@@ -528,6 +528,7 @@ def assess(ctx: RunContext, obs: dict, goal: tuple[float, float], tolerance_m: f
     report["survived_tracebacks"] = survived
 
     report["kills"] = [_kill_report(ctx, k, obs, tap) for k in obs["kills"]]
+    report["stops"] = [_stop_report(st, tap, ctx.rate > 0) for st in obs["stopped"]]
     report["ground_truth"] = _ground_truth(ctx, tap["sent"], goal, tolerance_m)
     gt = report["ground_truth"]
     report["wrong_success"] = report["reached"] and not gt.get("within", False)
@@ -543,6 +544,20 @@ def _kill_report(ctx: RunContext, kill: dict, obs: dict, tap: dict) -> dict:
            "next_cmd_vel_s": round(cmds[0] - t, 3) if cmds else None}
     if kill["service"] == "recorder":
         out["data"] = _recorder_loss(ctx, kill, obs, tap)
+    return out
+
+
+def _stop_report(stop: dict, tap: dict, real_time: bool) -> dict:
+    """After SIGCONT: how soon cmd_vel came, and at real time how many within BURST_S (a controller
+    that answers the scans queued while it was stopped sends a burst the base applies at once;
+    lockstep has no wall-clock pace to compare with)."""
+    out = {"service": stop["service"], "duration_s": stop["duration_s"]}
+    t = stop.get("resumed_mono")
+    if t is not None:
+        cmds = [c - t for c in tap["cmd_vel_mono"] if c > t]
+        out["next_cmd_vel_s"] = round(cmds[0], 3) if cmds else None
+        if real_time:
+            out["cmd_vel_in_burst"] = sum(1 for c in cmds if c <= BURST_S)
     return out
 
 
@@ -584,10 +599,16 @@ def findings(report: dict) -> list[str]:
     for k in report["kills"]:
         if not k["recovered"]:
             out.append(f"run {i}: killed {k['service']} at {k['sim_s']} s never came back")
+    sent = [f"{f['kind']}{':' + f['target'] if f['target'] else ''}@{f['injected_sim_s']:g}"
+            for f in report.get("faults", []) if f["injected_sim_s"] is not None]
     if report["wrong_success"]:
         gt = report["ground_truth"]
         where = f"{gt['distance_m']:.2f} m from the goal" if gt.get("known") else "with no odom recorded"
-        out.append(f"run {i}: WRONG SUCCESS: the run reported reached with the robot {where}")
+        out.append(f"run {i}: WRONG SUCCESS: the run reported reached with the robot {where} "
+                   f"(faults sent: {', '.join(sent) or 'none'})")
+    if report.get("hung"):
+        out.append(f"run {i}: HUNG: sim time at {report['sim_s_reached']} s after {report['wall_s']} s of wall "
+                   f"time, stopped by the bench (faults sent: {', '.join(sent) or 'none'})")
     if "error" in report:
         out.append(f"run {i}: {report['error']}")
     return out
@@ -601,7 +622,8 @@ def table_row(r: dict) -> dict:
     lost = [str(k["data"]["lost"]) for k in kills if "data" in k]
     return {
         "run": r["run"], "mode": "lockstep" if r["rate"] == 0 else f"rate {r['rate']:g}",
-        "outcome": "reached" if r["reached"] else (r.get("error") or r["reason"] or "failed").splitlines()[0][:48],
+        "outcome": "HUNG" if r.get("hung") else "reached" if r["reached"] else (
+            r.get("error") or r["reason"] or "failed").splitlines()[0][:48],
         "ground_truth": (f"{gt['distance_m']:.2f} m" + (" ok" if gt["within"] else "")) if gt.get("known") else "?",
         "faults": " ".join(f["kind"] + (":" + f["target"] if f["target"] else "") + f"@{f['at_s']:g}"
                            + ("" if f["injected_sim_s"] is not None else "(not sent)") for f in r["faults"]),
@@ -610,6 +632,8 @@ def table_row(r: dict) -> dict:
         "kills_recovered": f"{sum(k['recovered'] for k in kills)}/{len(kills)}" if kills else "-",
         "recover_s": " ".join(f"{k['recover_s']:.2f}" for k in kills if k["recover_s"] is not None) or "-",
         "lost_msgs": " ".join(lost) or "-",
+        "stop_burst": " ".join(f"{st['service']} {st['cmd_vel_in_burst']}" for st in r["stops"]
+                               if "cmd_vel_in_burst" in st) or "-",
         "wall_s": r["wall_s"],
     }
 
@@ -629,6 +653,7 @@ def totals(reports: list[dict]) -> dict:
         "recover_s_mean": float(np.mean(rec)) if rec else None, "recover_s_max": max(rec) if rec else None,
         "recorder_lost_msgs": [k["data"]["lost"] for k in kills if "data" in k],
         "restarts": sum(sum(r["restarts"].values()) for r in reports),
+        "hung": sum(bool(r.get("hung")) for r in reports),
         "errors": sum("error" in r for r in reports),
     }
 
@@ -652,11 +677,13 @@ def main(args: argparse.Namespace) -> int:
     t0 = time.perf_counter()
     for i in range(args.runs):
         rng = np.random.default_rng(args.seed + i)
-        faults = [Fault(f.kind, f.at_s, f.target, f.duration_s) for f in fixed] if fixed is not None else \
-            draw_plan(rng, kinds, args.per_run, args.window)
-        for f in faults:
-            prepare(f, rng)
-        ctx = RunContext(i, rates[i % len(rates)], args.seed + i, args.scenario, folder, faults, rng)
+        if fixed is None:
+            faults = draw_plan(rng, kinds, args.per_run, args.window)
+        else:
+            faults = [Fault(f.kind, f.at_s, f.target, f.duration_s) for f in fixed]
+            for f in faults:
+                prepare(f, rng)
+        ctx = RunContext(i, rates[i % len(rates)], args.seed + i, args.scenario, folder, faults)
         obs = run_chaos(ctx, args.timeout, args.wall_limit)
         report = assess(ctx, obs, scenario.robot.goal, scenario.robot.goal_tolerance_m)
         report["findings"] = findings(report)

@@ -13,6 +13,7 @@ from pathlib import Path
 
 TRACEBACK_HEAD = "Traceback (most recent call last):"
 _EXIT_LINE = re.compile(r"\b(\w+) exited with status (-?\d+)")
+_RESTART_LINE = re.compile(r"\brestarted (\w+) \(try ")
 
 
 def tracebacks(text: str) -> list[str]:
@@ -46,6 +47,15 @@ def last_traceback(text: str) -> str | None:
 def launcher_exits(text: str) -> list[tuple[str, int]]:
     """Every "<service> exited with status N" the launcher logged: deaths it saw, in order."""
     return [(mt.group(1), int(mt.group(2))) for mt in _EXIT_LINE.finditer(text)]
+
+
+def launcher_restarts(text: str) -> dict[str, int]:
+    """Restarts per service from the launcher's "restarted <service> (try n/N)" lines (for a run
+    whose summary never came)."""
+    out: dict[str, int] = {}
+    for mt in _RESTART_LINE.finditer(text):
+        out[mt.group(1)] = out.get(mt.group(1), 0) + 1
+    return out
 
 
 def recording_parts(record: Path) -> list[Path]:

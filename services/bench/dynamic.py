@@ -40,7 +40,7 @@ from pathlib import Path
 
 import numpy as np
 
-from wolfnav.bench.report import Progress, print_table, write_json
+from wolfnav.bench.report import Progress, parse_names, print_table, write_json
 from wolfnav.bench.runs import RunSpec, run_many
 
 METHODS = {  # name -> (controller, extra run flags)
@@ -83,13 +83,7 @@ def parse_counts(text: str) -> list[int]:
 
 
 def parse_methods(text: str) -> list[str]:
-    from wolfnav.errors import InputError
-
-    methods = [m.strip() for m in text.split(",") if m.strip()]
-    bad = [m for m in methods if m not in METHODS]
-    if not methods or bad:
-        raise InputError(f"unknown method(s) {bad or text!r}; choose from {', '.join(METHODS)}", field="--methods")
-    return methods
+    return parse_names(text, METHODS, "--methods", "method")
 
 
 def scenario_for(count: int, folder: Path) -> str:

@@ -11,6 +11,17 @@ from pathlib import Path
 import numpy as np
 
 
+def parse_names(text: str, allowed, field: str, what: str) -> list[str]:
+    """A comma-separated option of names from `allowed`; InputError naming `field` otherwise."""
+    from wolfnav.errors import InputError
+
+    names = [n.strip() for n in text.split(",") if n.strip()]
+    bad = [n for n in names if n not in allowed]
+    if not names or bad:
+        raise InputError(f"unknown {what}(s) {bad or text!r}; choose from {', '.join(allowed)}", field=field)
+    return names
+
+
 def machine_info() -> dict:
     cpu = platform.processor() or platform.machine()
     try:

@@ -53,6 +53,8 @@ def test_launcher_exit_lines_give_service_and_status():
             "13:19:51 launcher WARNING controller exited with status -9; restarting in 0.5 s (try 1/3)\n"
             "sim exited with status 1 (not restartable); its output ends:")
     assert chaos_logs.launcher_exits(text) == [("planner", 1), ("controller", -9), ("sim", 1)]
+    restarted = "13:19:52 launcher INFO restarted planner (try 1/3)\n13:19:55 launcher INFO restarted planner (try 2/3)"
+    assert chaos_logs.launcher_restarts(restarted) == {"planner": 2}
 
 
 def _inc(text: str, killed=False, ended=10.0) -> chaos.Incarnation:
