@@ -410,8 +410,8 @@ def _inject(f: Fault, incarnations, tap: Tap, stopped: dict, obs: dict) -> None:
             f.detail, f.injected_sim_s = f"{f.target} not running: skipped", None
             return
         if f.kind == "kill":
-            inc.killed = True
-            if _signal(inc.pid, signal.SIGKILL):
+            inc.killed = _signal(inc.pid, signal.SIGKILL)
+            if inc.killed:
                 obs["kills"].append({"service": f.target, "pid": inc.pid, "mono": time.monotonic(),
                                      "sim_s": f.injected_sim_s})
                 f.detail = f"SIGKILL {f.target} (pid {inc.pid})"

@@ -57,6 +57,15 @@ def test_launcher_exit_lines_give_service_and_status():
     assert chaos_logs.launcher_restarts(restarted) == {"planner": 2}
 
 
+def test_recording_parts_follow_the_launcher_s_naming(tmp_path):
+    record = tmp_path / "run-0.mcap"
+    assert chaos_logs.part_path(record, 0) == record
+    assert chaos_logs.part_path(record, 1) == tmp_path / "run-0.part2.mcap"
+    for name in ("run-0.mcap", "run-0.part10.mcap", "run-0.part2.mcap", "run-1.part2.mcap"):
+        (tmp_path / name).write_bytes(b"")
+    assert [p.name for p in chaos_logs.recording_parts(record)] == ["run-0.mcap", "run-0.part2.mcap", "run-0.part10.mcap"]
+
+
 def _inc(text: str, killed=False, ended=10.0) -> chaos.Incarnation:
     return chaos.Incarnation("planner", 42, 0, 0.0, ended_mono=ended, log_text=text, killed=killed, sim_t_end=4.0)
 
