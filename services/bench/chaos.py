@@ -516,6 +516,11 @@ def assess(ctx: RunContext, obs: dict, goal: tuple[float, float], tolerance_m: f
                 continue
             if k < len(statuses) or inc.killed:
                 deaths.append(classify_death(inc, ctx.faults, statuses[k] if k < len(statuses) else None))
+    if not summary and chaos_logs.last_traceback(obs["launcher_log"]):
+        # the launcher is on the bus too (it reads sim/status, odom and the statuses): it can die from input
+        launcher = Incarnation("launcher", 0, 0, 0.0, ended_mono=math.inf, log_text=obs["launcher_log"],
+                               sim_t_end=tap["sim_t"])
+        deaths.append(classify_death(launcher, ctx.faults, obs["exit_code"]))
     report["deaths"] = sorted(deaths, key=lambda d: d["sim_s"] or 0.0)
 
     # tracebacks the services logged and lived on (a handler that caught and logged its error)

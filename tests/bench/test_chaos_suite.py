@@ -203,3 +203,16 @@ def test_two_lockstep_runs_with_a_flood_and_a_kill(tmp_path, no_leftovers):
         assert gt["known"] and run["wrong_success"] == (run["reached"] and not gt["within"])
     assert code == (1 if doc["findings"] else 0)
     assert doc["totals"]["kills"] == 2 and doc["totals"]["kills_recovered"] == 2
+
+
+def test_a_launcher_that_died_from_input_is_reported(tmp_path):
+    ctx = chaos.RunContext(5, 0.0, 5, "paper-s1", tmp_path, [_fault("flood", 1.0, "sim/status")])
+    ctx.services_dir.mkdir()
+    obs = {"stdout": "", "launcher_log": "13:00 launcher INFO all services up\n" + FATAL, "incarnations": [],
+           "kills": [], "stopped": [], "hung": False, "state_missing": False, "exit_code": 1, "wall_s": 3.0}
+    report = chaos.assess(ctx, obs, (10.0, 10.0), 0.25)
+    (death,) = report["deaths"]
+    assert death["service"] == "launcher" and death["cause"] == "input"
+    assert report["error"] == "launcher: RuntimeError: planner loop failed"
+    assert not report["reached"] and not report["wrong_success"] and report["ground_truth"] == {"known": False}
+    assert any("launcher DIED FROM INPUT" in line for line in chaos.findings(report))
