@@ -91,7 +91,8 @@ class Node:
     """
 
     def __init__(self, service: str, options: BusOptions | None = None, *, strict: bool = True,
-                 default_mode: str = "peer", token: bool = True, queue_size: int = 10000):
+                 default_mode: str = "peer", token: bool = True, queue_size: int = 10000,
+                 stop: threading.Event | None = None):
         self.service = service
         self.options = options or BusOptions()
         self.namespace = self.options.namespace
@@ -99,7 +100,7 @@ class Node:
         self.dropped: Counter[str] = Counter()
         self.received: Counter[str] = Counter()
         self.handler_errors = 0
-        self.stop = threading.Event()
+        self.stop = stop if stop is not None else threading.Event()  # set by a signal watcher the caller installed
         self._warn = _RateLimitedLog()
         self._events: "queue.Queue[Event]" = queue.Queue(maxsize=queue_size)
         self._entities: list[Any] = []

@@ -1,5 +1,5 @@
-"""The thin-node pattern every service follows: parse bus options, open a Node, install the
-signal handlers, run the service's loop until SIGINT/SIGTERM, close cleanly, exit 0."""
+"""The thin-node pattern every service follows: parse bus options, install the signal handlers,
+open a Node, run the service's loop until SIGINT/SIGTERM, close cleanly, exit 0."""
 from __future__ import annotations
 
 import argparse
@@ -8,10 +8,12 @@ import logging
 import os
 import signal
 import sys
+import threading
 from typing import Callable
 
 from wolfnav.bus.config import BusOptions, add_bus_arguments
 from wolfnav.bus.node import Node
+from wolfnav.bus.stopsignal import on_stop_signals
 
 
 CLOSE_TIMEOUT_S = 5.0
@@ -50,8 +52,11 @@ def run_service(service: str, args: argparse.Namespace, loop: Callable[[Node], i
     # when the main thread is stuck and cannot run Python signal handlers: for hangs
     faulthandler.register(signal.SIGUSR1, all_threads=True)
     options = BusOptions.from_args(args)
-    node = Node(service, options, strict=strict, default_mode=default_mode)
-    node.install_signal_handlers()
+    # The signal watcher goes in before the session declares the liveliness token: whoever sees the
+    # service alive may stop it at once, and a SIGTERM before the watcher killed it with -15.
+    stop = threading.Event()
+    on_stop_signals(lambda signum: stop.set())
+    node = Node(service, options, strict=strict, default_mode=default_mode, stop=stop)
     code = 1
     try:
         code = int(loop(node) or 0)
