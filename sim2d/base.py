@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import math
 
-from wolfnav.sim2d.model import RobotLimits
+from wolfnav.world.robot import RobotLimits
 
 WATCHDOG_S = 0.5
 

@@ -19,7 +19,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from wolfnav.sim2d.model import Lidar
+from wolfnav.world.robot import Lidar
 
 
 @dataclass(frozen=True)

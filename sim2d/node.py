@@ -21,7 +21,7 @@ from wolfnav.bus.node import Node
 from wolfnav.bus.service import add_service_arguments, run_service
 from wolfnav.errors import InputError
 from wolfnav.sim2d.handler import SimHandler
-from wolfnav.sim2d.scenario import DEFAULT_SCENARIO, load_scenario
+from wolfnav.world.scenario import DEFAULT_SCENARIO, load_scenario
 from wolfnav.sim2d.world import Sim
 
 log = logging.getLogger("wolfnav.sim")

@@ -4,7 +4,7 @@ from __future__ import annotations
 import argparse
 import json
 
-from wolfnav.sim2d.scenario import DEFAULT_SCENARIO, list_scenarios, scenario_path
+from wolfnav.world.scenario import DEFAULT_SCENARIO, list_scenarios, scenario_path
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:

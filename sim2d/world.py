@@ -11,8 +11,8 @@ reads the wall clock, and the only randomness (lidar noise) comes from a Generat
 
 How motion and physics split: pymunk does not integrate anything. Each step the base turns the
 command into (v, ω) (wolfnav.sim2d.base), the pose advances by the exact unicycle arc (formula 21 with
-vy = 0, wolfnav.sim2d.motion.unicycle_step), moving obstacles are placed where docs/interfaces.md §5 puts them at
-the new t (wolfnav.sim2d.motion.obstacle_position), and the robot and the obstacles are kinematic bodies
+vy = 0, wolfnav.world.motion.unicycle_step), moving obstacles are placed where docs/interfaces.md §5 puts them at
+the new t (wolfnav.world.motion.obstacle_position), and the robot and the obstacles are kinematic bodies
 set to those poses. pymunk's step then only finds contacts: a contact that begins between the robot
 and an obstacle or a wall is a collision (counted, with its time and what was hit). Robots pass
 through what they hit, as the log of a real crash would not; the run's verdict is the count.
@@ -26,10 +26,10 @@ import numpy as np
 import pymunk
 
 from wolfnav.sim2d.base import DiffDriveBase
-from wolfnav.sim2d.geometry import bounds_clearance, obstacle_sdf
+from wolfnav.world.geometry import bounds_clearance, obstacle_sdf
 from wolfnav.sim2d.lidar import LidarModel, Shapes
-from wolfnav.sim2d.model import Obstacle, Scenario
-from wolfnav.sim2d.motion import obstacle_position, unicycle_step
+from wolfnav.world.model import Obstacle, Scenario
+from wolfnav.world.motion import obstacle_position, unicycle_step
 
 STEP_S = 0.01  # physics step [s]: fixed, so that runs are reproducible at any --rate
 

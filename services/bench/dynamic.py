@@ -98,7 +98,7 @@ def scenario_for(count: int, folder: Path) -> str:
 
 def static_toml() -> str:
     """paper-s2's file without its moving obstacle(s): the same text, block by block."""
-    from wolfnav.sim2d.scenario import scenario_path
+    from wolfnav.world.scenario import scenario_path
 
     head, *blocks = scenario_path("paper-s2").read_text().split("[[obstacle]]")
     head = head.replace('name = "paper-s2"', f'name = "{STATIC_NAME}"', 1)
@@ -174,7 +174,7 @@ def plot_trajectories(path: Path, scenario, method: str, results: list[tuple[Run
 
     from wolfnav.logs.reader import read_log
     from wolfnav.schemas import messages as m
-    from wolfnav.sim2d.motion import obstacle_position
+    from wolfnav.world.motion import obstacle_position
 
     plt = _pyplot()
     fig, ax = plt.subplots(figsize=(6.5, 6.5))
@@ -224,7 +224,7 @@ def _pyplot():
 
 def main(args: argparse.Namespace) -> int:
     from wolfnav.errors import InputError
-    from wolfnav.sim2d.scenario import load_scenario
+    from wolfnav.world.scenario import load_scenario
 
     counts, methods = parse_counts(args.counts), parse_methods(args.methods)
     if args.seeds < 1:

@@ -52,7 +52,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 def run_table(keys, runs: int, iterations: int, population: int, shifted: bool = False) -> dict:
     """{function: {algorithm: {"costs": [...], "curve": mean curve, "evals": mean evaluations}}}; the
     algorithms are ALGORITHMS and EQUAL_EVALS (GWO with run r of gsgwo's evaluations)."""
-    from wolfnav.planner import testfunctions
+    from wolfnav.bench import testfunctions
     from wolfnav.planner.optimizers import optimize
 
     out: dict = {}
@@ -106,7 +106,7 @@ def plot_curves(path: Path, table: dict) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from wolfnav.planner.testfunctions import FUNCTIONS
+    from wolfnav.bench.testfunctions import FUNCTIONS
 
     keys = list(table)
     cols = min(4, len(keys))
@@ -130,7 +130,7 @@ def plot_curves(path: Path, table: dict) -> None:
 
 def main(args: argparse.Namespace) -> int:
     from wolfnav.errors import InputError
-    from wolfnav.planner.testfunctions import FUNCTIONS
+    from wolfnav.bench.testfunctions import FUNCTIONS
 
     keys = [k.strip() for k in args.functions.split(",") if k.strip()]
     for k in keys:

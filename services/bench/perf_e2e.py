@@ -68,7 +68,7 @@ def control_latency(scenario: str, timeout_s: float | None, folder: Path) -> dic
 
 
 def measure(quick: bool) -> list[dict]:
-    from wolfnav.sim2d.scenario import list_scenarios
+    from wolfnav.world.scenario import list_scenarios
 
     scenarios = QUICK_SCENARIOS if quick else tuple(name for name, _ in list_scenarios())
     with tempfile.TemporaryDirectory(prefix="wolfnav-e2e-") as tmp:

@@ -24,7 +24,7 @@ def measure(quick: bool) -> list[dict]:
     from wolfnav.mapserver.raster import rasterize
     from wolfnav.planner import pathcost
     from wolfnav.planner.core import PlannerConfig, create_plan
-    from wolfnav.sim2d.scenario import load_scenario
+    from wolfnav.world.scenario import load_scenario
 
     scenario = load_scenario("paper-s1")
     grid = rasterize(scenario, 0.05)
@@ -66,7 +66,7 @@ def measure(quick: bool) -> list[dict]:
 _FRESH = """
 from wolfnav.mapserver.raster import rasterize
 from wolfnav.planner.core import PlannerConfig, create_plan
-from wolfnav.sim2d.scenario import load_scenario
+from wolfnav.world.scenario import load_scenario
 sc = load_scenario("paper-s1")
 create_plan(rasterize(sc, 0.05), sc.robot.start, sc.robot.goal, "gsgwo", 0, PlannerConfig(robot_radius_m=sc.robot.radius_m))
 """

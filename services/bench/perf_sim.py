@@ -12,8 +12,8 @@ import time
 import numpy as np
 
 from wolfnav.bench.report import percentiles
-from wolfnav.sim2d.model import Obstacle, Robot, Scenario
-from wolfnav.sim2d.scenario import load_scenario
+from wolfnav.world.model import Obstacle, Robot, Scenario
+from wolfnav.world.scenario import load_scenario
 from wolfnav.sim2d.world import STEP_S, Sim
 
 

@@ -90,8 +90,8 @@ def main(args: argparse.Namespace) -> int:
     from wolfnav.errors import InputError
     from wolfnav.mapserver.raster import rasterize
     from wolfnav.planner.core import PLANNERS, PlannerConfig
-    from wolfnav.planner.shortest import scenario_shortest_path
-    from wolfnav.sim2d.scenario import load_scenario
+    from wolfnav.bench.shortest import scenario_shortest_path
+    from wolfnav.world.scenario import load_scenario
 
     planners = [p.strip() for p in args.planners.split(",") if p.strip()]
     for p in planners:

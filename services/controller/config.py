@@ -1,6 +1,6 @@
 """Controller configuration: one typed, validated dataclass; units in the names.
 
-Defaults follow the paper's Table 4 (through `wolfnav.sim2d.model.RobotLimits`) where it gives a value;
+Defaults follow the paper's Table 4 (through `wolfnav.world.robot.RobotLimits`) where it gives a value;
 every other value is ours and the README says why.
 """
 from __future__ import annotations
@@ -10,12 +10,12 @@ from dataclasses import dataclass, field, fields
 
 from wolfnav.errors import InputError
 from wolfnav.controller.tracking import TrackerConfig
-from wolfnav.sim2d.model import RobotLimits
+from wolfnav.world.robot import RobotLimits
 
 
 @dataclass(frozen=True)
 class ControllerConfig:
-    limits: RobotLimits = field(default_factory=RobotLimits)  # Table 4, braking from sim2d
+    limits: RobotLimits = field(default_factory=RobotLimits)  # Table 4, braking ours (wolfnav.world.robot)
     robot_radius_m: float = 0.2
     safety_margin_m: float = 0.05  # R_c = radius + this in (26) (dense gaps); covers the distance-field error
     contact_margin_m: float = 0.1  # a rollout pose nearer than this (and nearer than now) is a contact

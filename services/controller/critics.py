@@ -16,6 +16,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from wolfnav.controller.fusion import GlobalPath
+from wolfnav.world.geometry import wrap_angle
 
 
 @dataclass
@@ -76,7 +77,7 @@ class HeadingCritic(Critic):
         aim = np.broadcast_to(ctx.target, p.shape).copy()
         if ctx.next_target is not None:
             aim[reached] = ctx.next_target
-        err = np.abs(_wrap(np.arctan2(aim[:, 1] - p[:, 1], aim[:, 0] - p[:, 0]) - th))
+        err = np.abs(wrap_angle(np.arctan2(aim[:, 1] - p[:, 1], aim[:, 0] - p[:, 0]) - th))
         if ctx.next_target is None:
             err[reached] = 0.0
         elif reached.any():
@@ -84,7 +85,7 @@ class HeadingCritic(Critic):
             # as not to reach it (and so be judged toward the next node) wins, and the robot stalls
             # just outside the switch radius.
             q, t = p[reached], th[reached]
-            at_node = np.abs(_wrap(np.arctan2(ctx.target[1] - q[:, 1], ctx.target[0] - q[:, 0]) - t))
+            at_node = np.abs(wrap_angle(np.arctan2(ctx.target[1] - q[:, 1], ctx.target[0] - q[:, 0]) - t))
             err[reached] = np.minimum(err[reached], at_node)
         return err
 
@@ -156,7 +157,3 @@ def normalise(raw: np.ndarray, mask: np.ndarray, resolution: float) -> np.ndarra
         return np.zeros_like(raw)
     lo, hi = float(sel.min()), float(sel.max())
     return np.clip((raw - lo) / max(hi - lo, resolution), 0.0, None)
-
-
-def _wrap(a: np.ndarray) -> np.ndarray:
-    return np.arctan2(np.sin(a), np.cos(a))

@@ -15,6 +15,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from wolfnav.world.geometry import wrap_angle
+
 
 @dataclass(frozen=True)
 class Returns:
@@ -60,7 +62,7 @@ def clusters(ret: Returns, join_m: float) -> np.ndarray:
 def dense_min_obs(ret: Returns, radius_m: float, inflation_m: float, dense_gap_factor: float,
                   join_m: float, sector_rad: float) -> float:
     """minObs of (27) over the obstacles bordering a dense gap ahead; +inf when there is none."""
-    ahead = np.abs(np.arctan2(np.sin(ret.bearings), np.cos(ret.bearings))) <= sector_rad
+    ahead = np.abs(wrap_angle(ret.bearings)) <= sector_rad
     sub = Returns(ret.ranges[ahead], ret.bearings[ahead], ret.circular and bool(np.all(ahead)))
     labels = clusters(sub, join_m)
     if labels.size == 0:

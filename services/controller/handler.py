@@ -46,7 +46,8 @@ from wolfnav.schemas import messages as m
 from wolfnav.schemas.codec import msg_class
 from wolfnav.controller import density
 from wolfnav.controller.core import Controller, Input, Output, Scan, Status
-from wolfnav.planner.handler import STRAY_M, distance_to_polyline
+from wolfnav.replan import STRAY_M
+from wolfnav.world.geometry import distance_to_polyline
 
 ControllerStatus = msg_class("wolfnav_msgs/msg/ControllerStatus")
 

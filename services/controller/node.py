@@ -78,7 +78,7 @@ def make_config(args: argparse.Namespace) -> ControllerConfig:
         if args.robot_radius is not None or args.goal_tolerance is not None:
             raise InputError("give either --scenario or --robot-radius/--goal-tolerance, not both",
                              field="--scenario")
-        from wolfnav.sim2d.scenario import load_scenario  # raises InputError naming the file and field
+        from wolfnav.world.scenario import load_scenario  # raises InputError naming the file and field
 
         robot = load_scenario(args.scenario).robot
         return replace(cfg, robot_radius_m=robot.radius_m, goal_tolerance_m=robot.goal_tolerance_m,

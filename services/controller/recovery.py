@@ -17,7 +17,8 @@ import math
 import numpy as np
 
 from wolfnav.controller.window import brake_command
-from wolfnav.sim2d.model import RobotLimits
+from wolfnav.world.geometry import wrap_angle
+from wolfnav.world.robot import RobotLimits
 
 
 class ProgressMonitor:
@@ -43,7 +44,7 @@ class ProgressMonitor:
 def free_side(bearings: np.ndarray, ranges: np.ndarray, range_max_m: float) -> float:
     """+1 to turn left, −1 to turn right: the half of the scan with more room (no return = range_max)."""
     r = np.minimum(np.where(np.isfinite(ranges), ranges, range_max_m), range_max_m)
-    b = np.arctan2(np.sin(bearings), np.cos(bearings))
+    b = wrap_angle(bearings)
     left, right = r[b > 0], r[b < 0]
     return 1.0 if (left.mean() if left.size else 0.0) >= (right.mean() if right.size else 0.0) else -1.0
 

@@ -11,7 +11,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import ndimage
 
-from wolfnav.sim2d.model import RobotLimits
+from wolfnav.world.robot import RobotLimits
 
 
 @dataclass(frozen=True)

@@ -120,7 +120,7 @@ class _Progress:
 
 
 def main(args: argparse.Namespace) -> int:
-    from wolfnav.sim2d.scenario import load_scenario, resolve
+    from wolfnav.world.scenario import load_scenario, resolve
 
     _validate(args)
     scenario = load_scenario(args.scenario)  # InputError -> exit 2 before anything starts

@@ -14,7 +14,7 @@ from wolfnav.errors import InputError
 from wolfnav.mapgrid import Grid
 from wolfnav.mapserver.raster import rasterize
 from wolfnav.mapserver.rosmap import load_map
-from wolfnav.sim2d.scenario import DEFAULT_SCENARIO, load_scenario
+from wolfnav.world.scenario import DEFAULT_SCENARIO, load_scenario
 
 FRAME = "odom"
 INFO = 20  # rcl_interfaces/Log level

@@ -14,7 +14,7 @@ from wolfnav.bus.node import Node
 from wolfnav.bus.service import add_service_arguments, run_service
 from wolfnav.mapgrid import Grid
 from wolfnav.mapserver.handler import load_grid, map_messages
-from wolfnav.sim2d.scenario import DEFAULT_SCENARIO
+from wolfnav.world.scenario import DEFAULT_SCENARIO
 
 log = logging.getLogger("wolfnav.mapserver")
 

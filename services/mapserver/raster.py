@@ -13,7 +13,7 @@ import numpy as np
 
 from wolfnav.errors import InputError
 from wolfnav.mapgrid import Grid
-from wolfnav.sim2d.model import Obstacle, Scenario
+from wolfnav.world.model import Obstacle, Scenario
 
 OCCUPIED = 100
 FREE = 0

@@ -27,8 +27,9 @@ import numpy as np
 
 from wolfnav.mapgrid import Grid
 from wolfnav.planner import optimizers
-from wolfnav.planner.pathcost import PathCost, clearance_field, free_labels, polyline_length
+from wolfnav.planner.pathcost import PathCost, clearance_field, free_labels
 from wolfnav.planner.postprocess import refine, shortcut
+from wolfnav.world.geometry import polyline_length
 
 REASONS = ("start_occupied", "goal_occupied", "no_map", "unreachable", "no_feasible_path")
 

@@ -37,12 +37,13 @@ from wolfnav.schemas import messages as m
 from wolfnav.schemas.codec import msg_class
 from wolfnav.mapgrid import Grid
 from wolfnav.planner.core import PlanResult, SwarmPlanner, check_endpoints
-from wolfnav.planner.pathcost import clearance_field, free_labels, polyline_length
+from wolfnav.planner.pathcost import clearance_field, free_labels
+from wolfnav.replan import STRAY_M
+from wolfnav.world.geometry import distance_to_polyline, polyline_length
 
 PlannerStatus = msg_class("wolfnav_msgs/msg/PlannerStatus")
 
 REPLAN_INTERVAL_S = 2.0  # least odom-stamp time between two replans that the planner starts itself
-STRAY_M = 1.5  # the robot is this far from every segment of the plan: replan from where it is
 ODOM_BUFFER = 128  # odoms kept by stamp: 2.5 s at 50 Hz, far more than a request's delay
 NUDGE_M = 0.5  # a start inside the inflation moves at most this far to a free point
 MAX_PENDING = 16  # replan requests waiting for their odom (the sim publishes it first: rarely > 1)
@@ -53,18 +54,6 @@ Outgoing = list[tuple[str, Any]]
 def plan_seed(seed: int, attempt: int) -> int:
     """The optimizer seed of plan attempt `attempt`: independent streams from one --seed."""
     return int(np.random.SeedSequence((int(seed), int(attempt))).generate_state(1, np.uint32)[0])
-
-
-def distance_to_polyline(p, points: np.ndarray) -> float:
-    """Least distance (m) from point p to the polyline through `points` (n, 2)."""
-    P = np.asarray(points, dtype=float).reshape(-1, 2)
-    q = np.asarray(p, dtype=float)
-    if len(P) == 1:
-        return float(np.hypot(*(q - P[0])))
-    a, d = P[:-1], np.diff(P, axis=0)
-    den = np.maximum((d * d).sum(axis=1), 1e-18)
-    t = np.clip(((q - a) * d).sum(axis=1) / den, 0.0, 1.0)
-    return float(np.min(np.hypot(*(a + t[:, None] * d - q).T)))
 
 
 def nudge_start(grid: Grid, xy, goal, inflation_m: float, reach_m: float = NUDGE_M):

@@ -40,7 +40,7 @@ def make_handler(args: argparse.Namespace) -> PlannerHandler:
             raise InputError(f"must be >= {low}, got {getattr(args, name)}", field=f"--{name}")
     radius = 0.2
     if args.scenario:
-        from wolfnav.sim2d.scenario import load_scenario  # raises InputError naming the file and field
+        from wolfnav.world.scenario import load_scenario  # raises InputError naming the file and field
         radius = load_scenario(args.scenario).robot.radius_m
     elif args.robot_radius is not None:
         if not 0.0 < args.robot_radius < 100.0:

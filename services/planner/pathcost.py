@@ -385,10 +385,3 @@ def warm_up() -> str:
     # the argument types of `PathCost._measure_cells_jit`'s call, so the plans reuse this compilation
     kernel(np.zeros((1, 2, 2)), 0.0, 0.0, 1.0, 0.5, 0.0, np.zeros((1, 1)))
     return "cache" if sum(kernel.stats.cache_hits.values()) else "compiled"
-
-
-def polyline_length(P: np.ndarray) -> float:
-    P = np.asarray(P, dtype=float)
-    if len(P) < 2:
-        return 0.0 if len(P) else math.nan
-    return float(np.sum(np.hypot(*np.diff(P, axis=0).T)))

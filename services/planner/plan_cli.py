@@ -52,7 +52,7 @@ def result_json(result: PlanResult, raw: bool = False) -> dict:
 
 
 def main(args: argparse.Namespace) -> int:
-    from wolfnav.sim2d.scenario import load_scenario  # raises InputError on bad files
+    from wolfnav.world.scenario import load_scenario  # raises InputError on bad files
 
     _check(args)
     scenario = load_scenario(args.scenario)

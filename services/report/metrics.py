@@ -32,29 +32,20 @@ import numpy as np
 
 from wolfnav.schemas import messages as m
 from wolfnav.logs.reader import Log
+from wolfnav.world.geometry import box_sdf, circle_sdf, polyline_length
 
 MOVE_EPS_M = 1e-3
 DEFAULT_GOAL_TOLERANCE_M = 0.25
 CYLINDER, CUBE = 3, 1  # visualization_msgs/Marker types
 
 
-def box_distance(px: np.ndarray, py: np.ndarray, cx: float, cy: float, yaw: float, w: float, h: float) -> np.ndarray:
-    """Exact distance from points to a rotated w x h box (negative inside: minus the depth)."""
-    c, s = math.cos(yaw), math.sin(yaw)
-    dx, dy = px - cx, py - cy
-    u = np.abs(dx * c + dy * s) - 0.5 * w  # the box frame, folded into its first quadrant
-    v = np.abs(-dx * s + dy * c) - 0.5 * h
-    outside = np.hypot(np.maximum(u, 0.0), np.maximum(v, 0.0))
-    inside = np.minimum(np.maximum(u, v), 0.0)
-    return outside + inside
-
-
 def marker_distance(px: np.ndarray, py: np.ndarray, mk) -> np.ndarray | None:
+    """Signed distance from the points to a sim/obstacles marker's shape (None for other types)."""
     x, y, yaw = m.pose_xyyaw(mk.pose)
     if mk.type == CYLINDER:
-        return np.hypot(px - x, py - y) - 0.5 * mk.scale.x
+        return circle_sdf(np.stack([px, py], axis=-1), (x, y), 0.5 * mk.scale.x)
     if mk.type == CUBE:
-        return box_distance(px, py, x, y, yaw, mk.scale.x, mk.scale.y)
+        return box_sdf(np.stack([px, py], axis=-1), (x, y), (mk.scale.x, mk.scale.y), yaw)
     return None
 
 
@@ -133,7 +124,7 @@ def run_metrics(log: Log, robot_radius_m: float | None = None, goal_tolerance_m:
 
     upto = t <= end if end is not None else np.ones(len(t), bool)
     pts = xy[upto]
-    path_length = float(np.hypot(*np.diff(pts, axis=0).T).sum()) if len(pts) > 1 else 0.0
+    path_length = polyline_length(pts) if len(pts) > 1 else 0.0
 
     clearance = _clearance(log, t, xy)
     if clearance is not None and radius is not None:

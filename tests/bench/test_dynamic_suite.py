@@ -18,7 +18,7 @@ def _args(**kw) -> argparse.Namespace:
 
 
 def test_static_baseline_is_paper_s2_without_its_movers():
-    from wolfnav.sim2d.scenario import load_scenario, parse_scenario
+    from wolfnav.world.scenario import load_scenario, parse_scenario
 
     static = parse_scenario(tomllib.loads(dynamic.static_toml()))
     s2 = load_scenario("paper-s2")

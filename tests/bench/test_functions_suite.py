@@ -7,7 +7,7 @@ import numpy as np
 
 from wolfnav.bench import functions
 from wolfnav.cli import main as cli_main
-from wolfnav.planner.testfunctions import FUNCTIONS, shift_vector, shifted
+from wolfnav.bench.testfunctions import FUNCTIONS, shift_vector, shifted
 
 
 def test_gwo_at_equal_evaluations_spends_what_gsgwo_spent():

@@ -7,7 +7,7 @@ import math
 import numpy as np
 
 from wolfnav.controller import Input, Scan
-from wolfnav.sim2d.model import RobotLimits
+from wolfnav.world.robot import RobotLimits
 
 BEAMS = 360
 ANGLE_MIN = -math.pi

@@ -10,7 +10,7 @@ from _ctrlworld import World, simulate
 from wolfnav.controller import ControllerConfig, Input, Status, make_controller
 from wolfnav.controller import density, window
 from wolfnav.controller.fusion import GlobalPath, LocalGoals, goal_reached, resample
-from wolfnav.sim2d.model import RobotLimits
+from wolfnav.world.robot import RobotLimits
 
 LIM = RobotLimits()
 R = 0.2

@@ -16,7 +16,7 @@ from wolfnav.controller import ControllerConfig, make_controller
 from wolfnav.controller.handler import NOT_COMPUTED, ControllerHandler
 from wolfnav.mapserver.raster import rasterize
 from wolfnav.planner.core import PlannerConfig, create_plan
-from wolfnav.sim2d.scenario import load_scenario
+from wolfnav.world.scenario import load_scenario
 from wolfnav.sim2d.world import Sim
 
 SCENARIO = load_scenario("paper-s1")

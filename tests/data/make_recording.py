@@ -32,7 +32,7 @@ from wolfnav.mapserver.raster import rasterize  # noqa: E402
 from wolfnav.planner.core import create_plan  # noqa: E402
 from wolfnav.recorder.writer import LogWriter  # noqa: E402
 from wolfnav.sim2d.handler import SimHandler  # noqa: E402
-from wolfnav.sim2d.scenario import load_scenario  # noqa: E402
+from wolfnav.world.scenario import load_scenario  # noqa: E402
 from wolfnav.sim2d.world import Sim  # noqa: E402
 
 EPOCH_NS = 1_704_067_200 * 1_000_000_000  # 2024-01-01T00:00:00Z

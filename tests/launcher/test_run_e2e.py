@@ -13,7 +13,7 @@ from mcap.reader import make_reader
 
 from wolfnav.schemas import codec
 from wolfnav.schemas.messages import to_sec
-from wolfnav.sim2d.scenario import list_scenarios
+from wolfnav.world.scenario import list_scenarios
 from wolfnav import topics
 from tests.procs import REPO, wolfnav_cmd
 

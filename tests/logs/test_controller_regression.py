@@ -6,7 +6,7 @@ from wolfnav.schemas import codec
 from wolfnav.controller import make_controller
 from wolfnav.controller.handler import ControllerHandler
 from wolfnav.logs.reader import read_log
-from wolfnav.sim2d.scenario import load_scenario
+from wolfnav.world.scenario import load_scenario
 from tests.data.make_recording import controller_config
 from tests.procs import REPO
 

@@ -6,13 +6,12 @@ import math
 import subprocess
 import sys
 
-import numpy as np
 import pytest
 
 from wolfnav.schemas import messages as m
 from wolfnav.logs.reader import read_log
 from wolfnav.replay.core import schedule
-from wolfnav.report.metrics import SUMMARY_KEYS, box_distance, run_metrics, summary
+from wolfnav.report.metrics import SUMMARY_KEYS, run_metrics, summary
 from tests.logs._logs import T0_NS, small_log
 from tests.procs import REPO, wolfnav_cmd
 
@@ -22,14 +21,6 @@ DATA = REPO / "tests" / "data" / "paper-s1.mcap"
 @pytest.fixture(scope="module")
 def data_log():
     return read_log(DATA)
-
-
-def test_box_distance_is_exact_for_a_turned_box():
-    # a 2 x 1 box turned 90°: it spans x in [-0.5, 0.5], y in [-1, 1]
-    px = np.array([1.5, 0.0, 1.5, 0.0])
-    py = np.array([0.0, 3.0, 2.0, 0.0])
-    d = box_distance(px, py, 0.0, 0.0, math.pi / 2, 2.0, 1.0)
-    assert d == pytest.approx([1.0, 2.0, math.hypot(1.0, 1.0), -0.5])
 
 
 def test_report_of_the_test_recording_matches_what_it_recorded(data_log):

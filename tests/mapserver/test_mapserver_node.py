@@ -13,7 +13,7 @@ from wolfnav.errors import InputError
 from wolfnav.mapserver.handler import load_grid, map_messages
 from wolfnav.mapserver.raster import rasterize
 from wolfnav.mapserver.rosmap import save_map
-from wolfnav.sim2d.scenario import load_scenario
+from wolfnav.world.scenario import load_scenario
 from tests.procs import kill, spawn
 
 BOXED = """

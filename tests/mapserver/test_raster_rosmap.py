@@ -8,7 +8,7 @@ from wolfnav.errors import InputError
 from wolfnav.mapgrid import Grid
 from wolfnav.mapserver.raster import rasterize
 from wolfnav.mapserver.rosmap import load_map, parse_yaml, save_map
-from wolfnav.sim2d.model import Obstacle, Robot, Scenario
+from wolfnav.world.model import Obstacle, Robot, Scenario
 
 
 def _scenario(obstacles, bounds=(-1.0, -1.0, 11.0, 11.0)):

@@ -1,7 +1,7 @@
 """Tiny worlds built from the scenario dataclasses (no TOML needed)."""
 import pytest
 
-from wolfnav.sim2d.model import Obstacle, Robot, Scenario
+from wolfnav.world.model import Obstacle, Robot, Scenario
 
 
 def make_scenario(obstacles, start=(1.0, 1.0), goal=(9.0, 9.0), bounds=(0.0, 0.0, 10.0, 10.0), radius=0.2):

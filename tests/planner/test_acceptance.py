@@ -10,8 +10,8 @@ import pytest
 
 from wolfnav.mapserver.raster import rasterize
 from wolfnav.planner.core import PlannerConfig, create_plan
-from wolfnav.planner.shortest import scenario_shortest_path
-from wolfnav.sim2d.scenario import load_scenario
+from wolfnav.bench.shortest import scenario_shortest_path
+from wolfnav.world.scenario import load_scenario
 
 SEEDS = range(50)
 

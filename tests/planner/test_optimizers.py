@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from wolfnav.planner import optimizers as opt
-from wolfnav.planner.testfunctions import FUNCTIONS, shift_vector, shifted
+from wolfnav.bench.testfunctions import FUNCTIONS, shift_vector, shifted
 
 
 def test_sigmoid_factor_at_start_middle_end():

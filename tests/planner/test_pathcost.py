@@ -14,7 +14,7 @@ from wolfnav.mapserver.raster import rasterize
 from wolfnav.planner import pathcost
 from wolfnav.planner.core import PlannerConfig, create_plan, reference_points
 from wolfnav.planner.pathcost import PathCost, clearance_field
-from wolfnav.sim2d.scenario import load_scenario
+from wolfnav.world.scenario import load_scenario
 
 ROOT = Path(__file__).resolve().parents[2]
 

@@ -13,8 +13,10 @@ from wolfnav.schemas import messages as m
 from wolfnav.mapserver.raster import rasterize
 from wolfnav.planner.core import get_planner
 from wolfnav.planner.core import check_endpoints
-from wolfnav.planner.handler import NUDGE_M, STRAY_M, PlannerHandler, distance_to_polyline, nudge_start, plan_seed
-from wolfnav.sim2d.scenario import load_scenario
+from wolfnav.planner.handler import NUDGE_M, PlannerHandler, nudge_start, plan_seed
+from wolfnav.replan import STRAY_M
+from wolfnav.world.geometry import distance_to_polyline
+from wolfnav.world.scenario import load_scenario
 from tests.procs import spawn, stop
 
 SCENARIO = load_scenario("paper-s1")
@@ -250,13 +252,6 @@ def test_plans_are_deterministic_and_seeded_per_attempt():
     assert np.array_equal(a.plan_xy, b.plan_xy)
     assert plan_seed(7, 0) != plan_seed(7, 1) != plan_seed(8, 1)
     assert a.last_result.seed == plan_seed(7, 0)
-
-
-def test_distance_to_polyline_values():
-    P = np.array([[0.0, 0.0], [2.0, 0.0], [2.0, 2.0]])
-    assert distance_to_polyline((1.0, 1.0), P) == pytest.approx(1.0)
-    assert distance_to_polyline((3.0, 3.0), P) == pytest.approx(np.sqrt(2))
-    assert distance_to_polyline((-1.0, 0.0), P) == pytest.approx(1.0)
 
 
 # -- the process -------------------------------------------------------------------------------

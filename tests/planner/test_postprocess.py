@@ -3,9 +3,10 @@ import numpy as np
 import pytest
 
 from wolfnav.mapserver.raster import rasterize
-from wolfnav.planner.pathcost import PathCost, clearance_field, polyline_length
+from wolfnav.planner.pathcost import PathCost, clearance_field
+from wolfnav.world.geometry import polyline_length
 from wolfnav.planner.postprocess import refine, shortcut
-from wolfnav.planner.shortest import scenario_shortest_path
+from wolfnav.bench.shortest import scenario_shortest_path
 
 
 @pytest.fixture

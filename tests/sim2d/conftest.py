@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import pytest
 
-from wolfnav.sim2d.model import Lidar, Obstacle, Robot, RobotLimits, Scenario
+from wolfnav.world.model import Lidar, Obstacle, Robot, RobotLimits, Scenario
 
 
 def make_scenario(obstacles=(), bounds=(-5.0, -5.0, 5.0, 5.0), start=(0.0, 0.0), goal=(4.0, 0.0),

@@ -6,7 +6,7 @@ import math
 import pytest
 
 from wolfnav.sim2d.base import WATCHDOG_S, DiffDriveBase, approach
-from wolfnav.sim2d.model import RobotLimits
+from wolfnav.world.robot import RobotLimits
 
 DT = 0.01
 LIM = RobotLimits()  # 1.5 m/s, 30°/s, 0.2 m/s², 40°/s², braking 0.4 m/s², 80°/s²

@@ -8,7 +8,7 @@ import pytest
 
 from wolfnav.schemas import messages as m
 from wolfnav.sim2d.handler import SimHandler
-from wolfnav.sim2d.model import Lidar, RobotLimits
+from wolfnav.world.robot import Lidar, RobotLimits
 from wolfnav.sim2d.world import Sim
 
 FAST = RobotLimits(max_accel_mps2=100.0, max_decel_mps2=100.0)  # reaches a command within one step

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from wolfnav.sim2d.lidar import LidarModel, Shapes
-from wolfnav.sim2d.model import Lidar
+from wolfnav.world.robot import Lidar
 from wolfnav.sim2d.world import Sim
 
 ROOM = (-2.0, -2.0, 2.0, 2.0)

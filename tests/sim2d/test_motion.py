@@ -5,8 +5,8 @@ import math
 
 import pytest
 
-from wolfnav.sim2d.model import Obstacle, RobotLimits
-from wolfnav.sim2d.motion import obstacle_position, unicycle_step
+from wolfnav.world.model import Obstacle, RobotLimits
+from wolfnav.world.motion import obstacle_position, unicycle_step
 from wolfnav.sim2d.world import STEP_S, Sim
 
 

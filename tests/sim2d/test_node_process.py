@@ -10,7 +10,7 @@ import pytest
 
 from wolfnav.schemas import codec
 from wolfnav.schemas import messages as m
-from wolfnav.sim2d.scenario import load_scenario
+from wolfnav.world.scenario import load_scenario
 from wolfnav.sim2d.world import Sim
 from tests.procs import kill, spawn, stop
 

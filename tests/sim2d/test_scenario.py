@@ -10,7 +10,7 @@ from pathlib import Path
 import pytest
 
 from wolfnav.errors import InputError
-from wolfnav.sim2d.scenario import list_scenarios, load_scenario, scenario_path
+from wolfnav.world.scenario import list_scenarios, load_scenario, scenario_path
 
 REPO = Path(__file__).resolve().parents[2]
 
@@ -198,7 +198,7 @@ def test_wolfnav_scenarios_json():
 
 
 def test_the_json_schema_names_the_keys_the_loader_takes():
-    from wolfnav.sim2d import scenario as loader
+    from wolfnav.world import scenario as loader
 
     schema = json.loads((REPO / "schemas" / "scenario.schema.json").read_text())
     props = schema["properties"]

@@ -7,9 +7,9 @@ import numpy as np
 import pytest
 from scipy import ndimage
 
-from wolfnav.sim2d.geometry import bounds_clearance, obstacle_sdf
-from wolfnav.sim2d.motion import obstacle_position
-from wolfnav.sim2d.scenario import DEFAULT_SCENARIO, list_scenarios, load_scenario
+from wolfnav.world.geometry import bounds_clearance, obstacle_sdf
+from wolfnav.world.motion import obstacle_position
+from wolfnav.world.scenario import DEFAULT_SCENARIO, list_scenarios, load_scenario
 from wolfnav.sim2d.world import Sim
 
 NAMES = [n for n, _ in list_scenarios()]

@@ -6,8 +6,8 @@ import math
 import numpy as np
 import pytest
 
-from wolfnav.sim2d.model import Lidar, RobotLimits
-from wolfnav.sim2d.scenario import load_scenario
+from wolfnav.world.robot import Lidar, RobotLimits
+from wolfnav.world.scenario import load_scenario
 from wolfnav.sim2d.world import STEP_S, Collision, Sim
 
 FAST = RobotLimits(max_accel_mps2=100.0, max_decel_mps2=100.0)  # reaches a command within one step

@@ -19,7 +19,8 @@ import numpy as np
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import dijkstra
 
-from wolfnav.sim2d.model import Obstacle
+from wolfnav.world.geometry import segment_point_distance
+from wolfnav.world.model import Obstacle
 
 _TOL = 1e-7  # clearance tolerance [m]: tangent chords touch the grown shape exactly
 
@@ -29,14 +30,6 @@ class ShortestPath:
     length_m: float  # inf when start and goal are not connected
     points: np.ndarray  # (M, 2) start -> goal; (0, 2) when not connected
     nodes: int  # visibility-graph size, for the record
-
-
-def _segment_point_distance(a: np.ndarray, d: np.ndarray, c: np.ndarray) -> np.ndarray:
-    """Distance from point c (2,) to the segments a + t d, t in [0, 1]; a, d (E, 2)."""
-    dd = np.maximum(np.einsum("ij,ij->i", d, d), 1e-300)
-    t = np.clip(np.einsum("ij,ij->i", c - a, d) / dd, 0.0, 1.0)
-    q = a + t[:, None] * d - c
-    return np.hypot(q[:, 0], q[:, 1])
 
 
 def _to_box_frame(p: np.ndarray, ob: Obstacle) -> np.ndarray:
@@ -52,7 +45,7 @@ def _box_point_distance(p: np.ndarray, hw: float, hh: float) -> np.ndarray:
 def segment_clearance(a: np.ndarray, b: np.ndarray, ob: Obstacle) -> np.ndarray:
     """Exact distance between the segments a[i] -> b[i] and the obstacle's shape (0 when they cross)."""
     if ob.kind == "circle":
-        return np.maximum(_segment_point_distance(a, b - a, np.asarray(ob.center)) - ob.radius_m, 0.0)
+        return np.maximum(segment_point_distance(a, b - a, np.asarray(ob.center)) - ob.radius_m, 0.0)
     hw, hh = 0.5 * ob.size[0], 0.5 * ob.size[1]
     u0, u1 = _to_box_frame(a, ob), _to_box_frame(b, ob)
     d = u1 - u0
@@ -69,7 +62,7 @@ def segment_clearance(a: np.ndarray, b: np.ndarray, ob: Obstacle) -> np.ndarray:
     crosses &= t0 <= t1
     dist = np.minimum(_box_point_distance(u0, hw, hh), _box_point_distance(u1, hw, hh))
     for cx, cy in ((hw, hh), (-hw, hh), (-hw, -hh), (hw, -hh)):
-        dist = np.minimum(dist, _segment_point_distance(u0, d, np.array([cx, cy])))
+        dist = np.minimum(dist, segment_point_distance(u0, d, np.array([cx, cy])))
     return np.where(crosses, 0.0, dist)
 
 
@@ -129,6 +122,6 @@ def shortest_path(obstacles, bounds, start, goal, inflation_m: float,
 
 
 def scenario_shortest_path(scenario, inflation_m: float, **kw) -> ShortestPath:
-    """shortest_path over a sim2d Scenario's static obstacles, robot start and goal."""
+    """shortest_path over a Scenario's static obstacles, robot start and goal."""
     return shortest_path(scenario.static_obstacles, scenario.bounds, scenario.robot.start,
                          scenario.robot.goal, inflation_m, **kw)

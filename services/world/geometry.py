@@ -1,14 +1,17 @@
-"""Signed distances to the scenario's shapes, vectorized over points.
+"""The geometry every layer shares, vectorized over points (metres, radians).
 
-Used to validate scenarios (start and goal clear of obstacles) and by tests that check a
-scenario is solvable on a grid; the map server can rasterize with the same functions.
-Negative inside, zero on the boundary, positive outside (metres).
+Signed distances to the scenario's shapes (negative inside, zero on the boundary, positive
+outside): they validate scenarios, give the sim's clearance and the report's, and let tests check
+that a scenario is solvable on a grid. Distances and lengths along polylines (a plan, a driven
+path), and angle wrapping: the planner, the controller and the bench use the same ones.
 """
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
-from wolfnav.sim2d.model import Obstacle
+from wolfnav.world.model import Obstacle
 
 
 def circle_sdf(points: np.ndarray, center, radius_m: float) -> np.ndarray:
@@ -43,3 +46,32 @@ def bounds_clearance(points: np.ndarray, bounds) -> np.ndarray:
     p = np.asarray(points, dtype=float)
     xmin, ymin, xmax, ymax = bounds
     return np.minimum.reduce([p[..., 0] - xmin, xmax - p[..., 0], p[..., 1] - ymin, ymax - p[..., 1]])
+
+
+def segment_point_distance(a: np.ndarray, d: np.ndarray, c) -> np.ndarray:
+    """Distance from point c (2,) to each segment a + t·d, t in [0, 1]; a, d (E, 2)."""
+    q = np.asarray(c, dtype=float)
+    den = np.maximum((d * d).sum(axis=1), 1e-18)  # a zero-length segment is its point
+    t = np.clip(((q - a) * d).sum(axis=1) / den, 0.0, 1.0)
+    return np.hypot(*(a + t[:, None] * d - q).T)
+
+
+def distance_to_polyline(p, points: np.ndarray) -> float:
+    """Least distance (m) from point p to the polyline through `points` (n, 2)."""
+    P = np.asarray(points, dtype=float).reshape(-1, 2)
+    if len(P) == 1:
+        return float(np.hypot(*(np.asarray(p, dtype=float) - P[0])))
+    return float(np.min(segment_point_distance(P[:-1], np.diff(P, axis=0), p)))
+
+
+def polyline_length(P: np.ndarray) -> float:
+    """Length (m) of the polyline through the (n, 2) points; 0 for one point, NaN for none."""
+    P = np.asarray(P, dtype=float)
+    if len(P) < 2:
+        return 0.0 if len(P) else math.nan
+    return float(np.sum(np.hypot(*np.diff(P, axis=0).T)))
+
+
+def wrap_angle(a):
+    """Angles (rad) folded into [-π, π]."""
+    return np.arctan2(np.sin(a), np.cos(a))

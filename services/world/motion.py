@@ -8,7 +8,7 @@ from __future__ import annotations
 import functools
 import math
 
-from wolfnav.sim2d.model import Obstacle
+from wolfnav.world.model import Obstacle
 
 
 def unicycle_step(x: float, y: float, theta: float, v: float, w: float, dt: float) -> tuple[float, float, float]:

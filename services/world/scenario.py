@@ -1,4 +1,4 @@
-"""Scenario files (docs/interfaces.md §5): TOML in, validated `wolfnav.sim2d.model.Scenario` out.
+"""Scenario files (docs/interfaces.md §5): TOML in, validated `wolfnav.world.model.Scenario` out.
 
     load_scenario("paper-s2")          # a packaged name: sim2d/scenarios/paper-s2.toml
     load_scenario("my/world.toml")     # or a path
@@ -23,6 +23,7 @@ Keys (SI units, angles in radians):
 """
 from __future__ import annotations
 
+import importlib.util
 import math
 import tomllib
 from pathlib import Path
@@ -30,11 +31,23 @@ from pathlib import Path
 import numpy as np
 
 from wolfnav.errors import InputError
-from wolfnav.sim2d.geometry import bounds_clearance, obstacle_sdf
-from wolfnav.sim2d.model import Lidar, Obstacle, Robot, RobotLimits, Scenario
-from wolfnav.sim2d.motion import obstacle_position
+from wolfnav.world.geometry import bounds_clearance, obstacle_sdf
+from wolfnav.world.model import Obstacle, Scenario
+from wolfnav.world.motion import obstacle_position
+from wolfnav.world.robot import Lidar, Robot, RobotLimits
 
-SCENARIO_DIR = Path(__file__).resolve().parent / "scenarios"
+
+def _packaged_dir() -> Path:
+    """sim2d/scenarios (the layout keeps the files there; a wheel puts them in wolfnav/sim2d/scenarios).
+
+    find_spec reads where the wolfnav.sim2d package lies without running it, so robot code that
+    loads a scenario does not import the simulator (importlib.resources.files would import it).
+    """
+    spec = importlib.util.find_spec("wolfnav.sim2d")
+    return Path(next(iter(spec.submodule_search_locations))).resolve() / "scenarios"
+
+
+SCENARIO_DIR = _packaged_dir()
 DEFAULT_SCENARIO = "paper-s2"
 
 # TOML key -> RobotLimits field
