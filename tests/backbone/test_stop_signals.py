@@ -55,3 +55,19 @@ def test_router_stops_on_sigint_while_busy_loops_compete(router):
         for h in hogs:
             h.kill()
             h.wait()
+
+
+@pytest.mark.parametrize("argv", [["controller", "--controller", "dwa"], ["planner"]], ids=lambda a: a[0])
+def test_a_service_stopped_by_sigterm_as_soon_as_it_is_alive_exits_0(argv, router, bus):
+    """Whoever sees the liveliness token may stop the service at once: the watcher is in by then
+    (a SIGTERM before it used to kill the process with -15)."""
+    import os
+    import signal
+    from tests.procs import spawn, stop
+    proc = spawn(argv, router)
+    try:
+        assert not bus("test", strict=False).wait_for([argv[0]], timeout_s=15)
+        os.killpg(proc.pid, signal.SIGTERM)
+        assert proc.wait(10) == 0
+    finally:
+        stop(proc)

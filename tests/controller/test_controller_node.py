@@ -3,7 +3,6 @@ stamped with it; garbage on scan does not stop the answers; clean exit on SIGINT
 from __future__ import annotations
 
 import os
-import signal
 import time
 
 import pytest
@@ -71,16 +70,6 @@ def test_controller_process_answers_every_scan_with_its_stamp(router, bus):
     err = proc.stderr.read().decode()
     assert rc == 0, err
     assert "dropped a bad payload on 'scan'" in err  # the garbage did arrive, and was dropped
-
-
-def test_controller_process_exits_0_on_sigterm(router, bus):
-    proc = spawn(["controller", "--controller", "dwa"], router)
-    try:
-        assert not bus("test", strict=False).wait_for(["controller"], timeout_s=15)
-        os.killpg(proc.pid, signal.SIGTERM)
-        assert proc.wait(10) == 0
-    finally:
-        stop(proc)
 
 
 @pytest.mark.parametrize("argv, word", [(["--scenario", "no-such-world"], "no-such-world"),

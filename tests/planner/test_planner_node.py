@@ -2,8 +2,6 @@
 loopback zenoh (plan, status, late joiner, clean exit)."""
 from __future__ import annotations
 
-import os
-import signal
 import time
 
 import numpy as np
@@ -298,17 +296,6 @@ def test_planner_process_plans_serves_late_joiners_and_exits_cleanly(router, bus
     finally:
         rc = stop(proc)
     assert rc == 0, proc.stderr.read().decode()
-
-
-@pytest.mark.process
-def test_planner_process_exits_0_on_sigterm(router, bus):
-    proc = spawn(["planner"], router)
-    try:
-        assert not bus("test", strict=False).wait_for(["planner"], timeout_s=15)
-        os.killpg(proc.pid, signal.SIGTERM)
-        assert proc.wait(10) == 0
-    finally:
-        stop(proc)
 
 
 def test_planner_bad_scenario_is_exit_2_with_one_line():
