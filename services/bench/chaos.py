@@ -665,7 +665,7 @@ def totals(reports: list[dict]) -> dict:
 
 def main(args: argparse.Namespace) -> int:
     from wolfnav.errors import InputError
-    from wolfnav.sim2d.scenario import load_scenario
+    from wolfnav.world.scenario import load_scenario
 
     if args.runs < 1:
         raise InputError(f"must be >= 1, got {args.runs}", field="--runs")
