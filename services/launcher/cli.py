@@ -1,9 +1,10 @@
-"""`wolfnav run [SCENARIO]`: every service as its own OS process, the robot driven to the goal,
-everyone stopped, a summary printed (docs/interfaces.md §2).
+"""`wolfnav run [SCENARIO]`: every service of a process graph (launcher/graphs/default.toml unless
+`--graph FILE`) as its own OS process, the robot driven to the goal, everyone stopped, a summary
+printed (docs/interfaces.md §2).
 
 The launcher's own session is the router (on a free loopback port) that all services connect to;
 peers then link directly by gossip. It starts the recorder, map server, planner, controller (and
-viz) first, waits for their liveliness tokens, publishes the goal, and only then starts the sim,
+viz) first (the graph's order), waits for their liveliness tokens, publishes the goal, and only then starts the sim,
 so time starts with everyone listening. It supervises: a service that dies is restarted with
 back-off (0.5 s, 1 s, 2 s; three tries), logged on rosout and so recorded. The sim is not
 restarted: a new sim would be a new world, so its death ends the run as failed.
@@ -16,8 +17,10 @@ import json
 import logging
 import math
 import os
+import queue
 import sys
 import time
+from dataclasses import dataclass
 from pathlib import Path
 
 from wolfnav.schemas import messages as m
@@ -26,6 +29,7 @@ from wolfnav.bus import BusOptions, Node
 from wolfnav.bus.service import setup_logging
 from wolfnav.controller.node import add_variant_arguments, variant_flags
 from wolfnav.errors import InputError
+from wolfnav.launcher.graph import NodeSpec, RobotSpec, load_graph, resolve_graph
 from wolfnav.launcher.monitor import RunMonitor
 from wolfnav.launcher.supervisor import ServiceProcess, stop_all
 from wolfnav.netutil import free_port
@@ -35,9 +39,12 @@ STALL_TIMEOUT_S = 30.0  # wall seconds without sim/status before the run counts 
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
+    from wolfnav.planner.core import PLANNERS  # the one list, shared with `wolfnav plan` and the planner
     p.add_argument("scenario", nargs="?", default="paper-s2", metavar="SCENARIO",
                    help="scenario file or packaged name (default paper-s2; `wolfnav scenarios` lists them)")
-    p.add_argument("--planner", choices=["gsgwo", "gwo", "pso"], default="gsgwo", help="global planner (default gsgwo)")
+    p.add_argument("--graph", metavar="FILE",
+                   help="process graph (TOML launch file) or packaged name: default, two-robots (default: default)")
+    p.add_argument("--planner", choices=sorted(PLANNERS), default="gsgwo", help="global planner (default gsgwo)")
     p.add_argument("--controller", choices=["idwa", "dwa"], default="idwa", help="local controller (default idwa)")
     p.add_argument("--seed", type=int, default=0, help="seed for the planner and the lidar noise (default 0)")
     p.add_argument("--rate", type=float, default=1.0,
@@ -46,10 +53,14 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--record", metavar="PATH", help="MCAP path (default logs/<scenario>-<UTC time>.mcap)")
     p.add_argument("--no-record", action="store_true", help="do not record")
     p.add_argument("--viz", action="store_true", help="start the Rerun viz service too")
-    p.add_argument("--json", action="store_true", help="print the summary as one JSON object on the last line")
+    p.add_argument("--json", action="store_true",
+                   help="print the summary as one JSON object, alone on stdout (the human summary goes to stderr)")
     p.add_argument("--continue-on-collision", action="store_true", help="a collision does not end the run")
     add_variant_arguments(p)
     p.add_argument("--namespace", default="", metavar="NS", help="key prefix for every service")
+    p.add_argument("--zenoh-config", metavar="FILE",
+                   help="zenoh JSON5 config (TLS, access control) for the launcher's router and every service "
+                        "(default $WOLFNAV_ZENOH_CONFIG); the services then connect as clients to the router")
     p.add_argument("--service-logs", metavar="DIR", help="where each service's output goes (default beside the log)")
     p.add_argument("--quiet", action="store_true", help="no progress line")
 
@@ -67,32 +78,36 @@ def _validate(args) -> None:
         raise InputError("--record and --no-record exclude each other", field="--record")
 
 
-def _services(args, scenario, scenario_ref: str, record: Path | None, logs_dir: Path, env: dict) -> list[ServiceProcess]:
-    def svc(name, argv, **kw):
-        return ServiceProcess(name, argv, env, logs_dir / f"{name}.log", **kw)
+def graph_variables(args, scenario, scenario_ref: str, record: Path | None, viz_file: Path | None) -> dict:
+    """The ${...} values a graph file is filled with, from `wolfnav run`'s options (docs/graph.md)."""
+    return {
+        "scenario": scenario_ref, "scenario_name": scenario.name,
+        "planner": args.planner, "controller": args.controller,
+        "seed": str(args.seed), "rate": f"{args.rate:g}",
+        "lockstep": ["--lockstep"] if args.rate == 0 else [],
+        "controller_variants": variant_flags(args),
+        "record": str(record) if record is not None else "",
+        "record_base": str(Path(record).with_suffix("")) if record is not None else "",
+        "viz": "1" if args.viz else "",
+        "viz_output": ["-o", str(viz_file)] if viz_file is not None else [],
+        "robot_radius_m": f"{scenario.robot.radius_m:g}",
+        "goal_tolerance_m": f"{scenario.robot.goal_tolerance_m:g}",
+        "namespace": args.namespace.strip("/"),
+        "sim_flags": ["--continue-on-collision"] if args.continue_on_collision else [],
+    }
 
+
+def _services(nodes: list[NodeSpec], logs_dir: Path, env: dict) -> list[ServiceProcess]:
     out = []
-    if record is not None:
-        out.append(svc("recorder", ["recorder", "-o", str(record), "--meta", f"scenario={scenario_ref}",
-                                    "--meta", f"planner={args.planner}", "--meta", f"controller={args.controller}",
-                                    "--meta", f"seed={args.seed}", "--meta", f"rate={args.rate:g}",
-                                    "--meta", f"robot_radius_m={scenario.robot.radius_m:g}",
-                                    "--meta", f"goal_tolerance_m={scenario.robot.goal_tolerance_m:g}"]))
-    out.append(svc("mapserver", ["mapserver", scenario_ref]))
-    out.append(svc("planner", ["planner", "--planner", args.planner, "--seed", str(args.seed), "--scenario", scenario_ref] + ["--lockstep"] * (args.rate == 0)))
-    ctrl = ["controller", "--controller", args.controller, "--scenario", scenario_ref] + ["--lockstep"] * (args.rate == 0)
-    ctrl += variant_flags(args)
-    out.append(svc("controller", ctrl))
-    if args.viz:
-        viz = ["viz", "--robot-radius", f"{scenario.robot.radius_m:g}"]
-        if not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
-            # Headless: keep the live view as a file beside the log instead of a viewer window.
-            viz += ["-o", str((record or logs_dir / scenario.name).with_suffix(".rrd"))]
-        out.append(svc("viz", viz))
-    sim_args = ["sim", scenario_ref, "--rate", f"{args.rate:g}", "--seed", str(args.seed)]
-    if args.continue_on_collision:
-        sim_args.append("--continue-on-collision")
-    out.append(svc("sim", sim_args, restartable=False))
+    for spec in nodes:
+        node_env = dict(env)
+        if spec.namespace:
+            node_env["WOLFNAV_NAMESPACE"] = spec.namespace
+        else:
+            node_env.pop("WOLFNAV_NAMESPACE", None)
+        out.append(ServiceProcess(spec.name, spec.argv(), node_env, logs_dir / f"{spec.name}.log",
+                                  restartable=spec.restart != "never", max_restarts=spec.max_restarts,
+                                  backoff_s=spec.backoff_s, spec=spec))
     return out
 
 
@@ -119,12 +134,43 @@ class _Progress:
             sys.stderr.write("\n")
 
 
+@dataclass
+class _Robot:
+    """One refereed robot: its bus (the launcher's session in its namespace) and its monitor."""
+    spec: RobotSpec
+    scenario: object
+    monitor: RunMonitor
+    bus: Node
+    last_status_wall: float = 0.0
+
+
+def _bus_endpoint(zenoh_config: str) -> tuple[str, bool]:
+    """The launcher router's endpoint, and whether the zenoh config file names it (listen/endpoints
+    for the router); without one, a free loopback TCP port."""
+    if zenoh_config:
+        conf = BusOptions(zenoh_config=zenoh_config).zenoh_config_object("router")
+        try:
+            listen = json.loads(conf.get_json("listen/endpoints"))
+        except Exception:
+            listen = []
+        if isinstance(listen, dict):  # mode-dependent: {router: [...], peer: [...], client: [...]}
+            listen = listen.get("router", [])
+        if listen:
+            # The services connect where the router listens; a wildcard host is reached on loopback.
+            return listen[0].replace("0.0.0.0", "127.0.0.1").replace("[::]", "[::1]"), True
+    return f"tcp/127.0.0.1:{free_port()}", False
+
+
 def main(args: argparse.Namespace) -> int:
     from wolfnav.world.scenario import load_scenario, resolve
 
     _validate(args)
-    scenario = load_scenario(args.scenario)  # InputError -> exit 2 before anything starts
+    graph = load_graph(resolve_graph(args.graph))  # InputError -> exit 2 before anything starts
+    scenario = load_scenario(args.scenario)
     scenario_ref = str(resolve(args.scenario))
+    zenoh_config = args.zenoh_config or os.environ.get("WOLFNAV_ZENOH_CONFIG", "")
+    if zenoh_config:
+        BusOptions(zenoh_config=zenoh_config).validate()
     log = setup_logging("launcher")
     logging.getLogger("wolfnav.bus").setLevel(logging.ERROR)
 
@@ -133,95 +179,166 @@ def main(args: argparse.Namespace) -> int:
         record.parent.mkdir(parents=True, exist_ok=True)
     logs_dir = Path(args.service_logs) if args.service_logs else (
         (record.parent if record else Path("logs")) / f"{(record.stem if record else scenario.name + '-' + _utc_stamp())}.services")
+    viz_file = None
+    if args.viz and not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
+        # Headless: keep the live view as a file beside the log instead of a viewer window.
+        viz_file = (record or logs_dir / scenario.name).with_suffix(".rrd")
+    robot_specs, nodes = graph.instantiate(graph_variables(args, scenario, scenario_ref, record, viz_file))
 
-    port = free_port()
-    endpoint = f"tcp/127.0.0.1:{port}"
+    endpoint, named_in_config = _bus_endpoint(zenoh_config)
     env = dict(os.environ, WOLFNAV_CONNECT=endpoint, WOLFNAV_LISTEN="tcp/127.0.0.1:0", PYTHONUNBUFFERED="1")
     env.pop("WOLFNAV_ZENOH_CONFIG", None)
     env.pop("WOLFNAV_MODE", None)
-    if args.namespace:
-        env["WOLFNAV_NAMESPACE"] = args.namespace
-    else:
-        env.pop("WOLFNAV_NAMESPACE", None)
+    if zenoh_config:
+        # Every link goes through the launcher's router, where the file's TLS and access control
+        # hold: clients open no listening port of their own that a peer could reach around it.
+        env.update(WOLFNAV_ZENOH_CONFIG=str(Path(zenoh_config).resolve()), WOLFNAV_MODE="client")
+        env.pop("WOLFNAV_LISTEN")
 
-    node = Node("launcher", BusOptions(listen=[endpoint], mode="router", namespace=args.namespace), default_mode="router")
     stopping = {"signal": False}
+    events: queue.Queue = queue.Queue(maxsize=10000)
+    robots: list[_Robot] = []
+    buses: dict[str, Node] = {}
+
+    def bus(ns: str) -> Node:
+        if ns not in buses:
+            if not buses:  # the first is the router everyone connects to
+                opts = BusOptions(listen=[] if named_in_config else [endpoint], mode="router", namespace=ns,
+                                  zenoh_config=zenoh_config)
+                buses[ns] = Node("launcher", opts, default_mode="router")
+            else:
+                opts = BusOptions(connect=[endpoint], mode="client", namespace=ns, zenoh_config=zenoh_config)
+                buses[ns] = Node("launcher", opts, default_mode="client", token=False)
+        return buses[ns]
 
     def on_signal(signum: int) -> None:
         stopping["signal"] = True
-        node.stop.set()
+        for b in buses.values():
+            b.stop.set()
 
+    for i, r in enumerate(robot_specs):
+        sc = scenario if r.scenario == scenario_ref else load_scenario(r.scenario)
+        robots.append(_Robot(r, sc, RunMonitor(goal=sc.robot.goal, goal_tolerance_m=sc.robot.goal_tolerance_m,
+                                               timeout_s=args.timeout, stop_on_collision=not args.continue_on_collision),
+                             bus(r.namespace)))
+    for s in nodes:
+        bus(s.namespace)
+    node = robots[0].bus
     on_stop_signals(on_signal)
 
-    monitor = RunMonitor(goal=scenario.robot.goal, goal_tolerance_m=scenario.robot.goal_tolerance_m,
-                         timeout_s=args.timeout, stop_on_collision=not args.continue_on_collision)
-    for key in ("sim/status", "odom", "planner/status", "controller/status"):
-        node.subscribe(key)
-    rosout = node.publisher("rosout")
-    goal_pub = node.publisher("goal_pose")
+    def enqueue(i: int):
+        def put(ev) -> None:
+            try:
+                events.put_nowait((i, ev))
+            except queue.Full:  # the referee fell behind: losing progress samples beats blocking zenoh
+                pass
+        return put
 
-    services = _services(args, scenario, scenario_ref, record, logs_dir, env)
+    for i, r in enumerate(robots):
+        for key in ("sim/status", "odom", "planner/status", "controller/status"):
+            r.bus.subscribe(key, enqueue(i))
+    rosout = {ns: b.publisher("rosout") for ns, b in buses.items()}
+    goal_pubs = [r.bus.publisher("goal_pose") for r in robots]
+
+    services = _services(nodes, logs_dir, env)
     progress = _Progress(args.quiet)
     exit_code = 1
+    monitors = [r.monitor for r in robots]
     try:
-        before_sim = [s for s in services if s.name != "sim"]
+        before_sim = [s for s in services if s.spec.start == "before_goal"]
+        after_goal = [s for s in services if s.spec.start == "after_goal"]
         for s in before_sim:
             s.start()
-        missing = _wait_alive(node, before_sim, STARTUP_TIMEOUT_S)
+        missing = _wait_alive(buses, before_sim, STARTUP_TIMEOUT_S)
         if missing:
             return _startup_failure(missing, services, node)
-        gx, gy = scenario.robot.goal
-        goal_pub.put(m.pose_stamped(0.0, gx, gy, 0.0))
-        sim = services[-1]
-        sim.start()
+        for r, pub in zip(robots, goal_pubs):
+            gx, gy = r.scenario.robot.goal
+            pub.put(m.pose_stamped(0.0, gx, gy, 0.0))
+        for s in after_goal:
+            s.start()
         _write_state(logs_dir, endpoint, services)
-        missing = _wait_alive(node, [sim], STARTUP_TIMEOUT_S)
+        missing = _wait_alive(buses, after_goal, STARTUP_TIMEOUT_S)
         if missing:
             return _startup_failure(missing, services, node)
-        log.info("all services up on %s; driving %s with %s + %s at rate %g", endpoint, scenario.name,
-                 args.planner, args.controller, args.rate)
+        log.info("all services up on %s; driving %s with %s + %s at rate %g (graph %s)", endpoint, scenario.name,
+                 args.planner, args.controller, args.rate, graph.name)
 
-        last_status_wall = time.monotonic()
-        while not node.stop.is_set() and not monitor.outcome.done:
-            ev = node.next_event(0.1)
+        for r in robots:
+            r.last_status_wall = time.monotonic()
+        while not node.stop.is_set() and not all(mo.outcome.done for mo in monitors):
+            try:
+                i, ev = events.get(timeout=0.1)
+            except queue.Empty:
+                ev = None
             if ev is not None:
-                {"sim/status": monitor.on_sim_status, "odom": monitor.on_odom,
-                 "planner/status": monitor.on_planner_status,
-                 "controller/status": monitor.on_controller_status}[ev.key](ev.msg)
+                r = robots[i]
+                mo = r.monitor
+                {"sim/status": mo.on_sim_status, "odom": mo.on_odom,
+                 "planner/status": mo.on_planner_status,
+                 "controller/status": mo.on_controller_status}[ev.key](ev.msg)
                 if ev.key == "sim/status":
-                    last_status_wall = time.monotonic()
-            progress.show(monitor.progress_line())
+                    r.last_status_wall = time.monotonic()
+            progress.show("  |  ".join(mo.progress_line() for mo in monitors))
             now = time.monotonic()
-            if now - last_status_wall > STALL_TIMEOUT_S:
-                monitor.finish(False, f"no sim/status for {STALL_TIMEOUT_S:g} s of wall time")
+            for r in robots:
+                if not r.monitor.outcome.done and now - r.last_status_wall > STALL_TIMEOUT_S:
+                    r.monitor.finish(False, f"no sim/status for {STALL_TIMEOUT_S:g} s of wall time")
             for s in services:
-                if _supervise(s, now, record, rosout, monitor, log):
+                if _supervise(s, now, rosout[s.spec.namespace], monitors, log):
                     _write_state(logs_dir, endpoint, services)
-        progress.show(monitor.progress_line(), force=True)
+        progress.show("  |  ".join(mo.progress_line() for mo in monitors), force=True)
         progress.end()
-        if stopping["signal"] and not monitor.outcome.done:
-            monitor.finish(False, "interrupted")
-        exit_code = 0 if monitor.outcome.reached else 1
+        for mo in monitors:
+            if stopping["signal"] and not mo.outcome.done:
+                mo.finish(False, "interrupted")
+        exit_code = 0 if all(mo.outcome.reached for mo in monitors) else 1
     finally:
         # The recorder goes last, so that it gets everything the others said up to their end.
-        stop_all([s for s in services if s.name != "recorder"])
-        stop_all([s for s in services if s.name == "recorder"])
-        node.close()
+        stop_all([s for s in services if s.spec.stop != "last"])
+        stop_all([s for s in services if s.spec.stop == "last"])
+        for b in reversed(list(buses.values())):
+            b.close()
 
-    summary = monitor.summary(str(record) if record else None)
+    summary = _summary(robots, {s.spec.namespace: s.spec.output for s in services if s.spec.command == "recorder"})
     summary.update(scenario=scenario.name, planner=args.planner, controller=args.controller, seed=args.seed,
                    rate=args.rate, restarts={s.name: s.restarts for s in services if s.restarts})
+    if viz_file is not None:
+        summary["viz"] = str(viz_file)
     _print_summary(summary, args.json)
     return exit_code
 
 
-def _supervise(s: ServiceProcess, now: float, record, rosout, monitor: RunMonitor, log) -> bool:
+def _summary(robots: list[_Robot], recordings: dict[str, str]) -> dict:
+    """One robot: its monitor's summary (the keys of docs/interfaces.md §2). Several: the same keys over all of them
+    (reached only if every one did; log: the first robot's) and each robot's own under `robots`,
+    by namespace. A robot's log is what the recorder in its namespace writes."""
+    def log(r):
+        return recordings.get(r.spec.namespace) or None
+    if len(robots) == 1:
+        return robots[0].monitor.summary(log(robots[0]))
+    each = {r.spec.namespace or f"robot{i}": r.monitor.summary(log(r)) for i, r in enumerate(robots)}
+    clear = [s["min_clearance_m"] for s in each.values() if s["min_clearance_m"] is not None]
+    return {
+        "reached": all(s["reached"] for s in each.values()),
+        "collisions": sum(s["collisions"] for s in each.values()),
+        "time_s": max(s["time_s"] for s in each.values()),
+        "path_length_m": round(sum(s["path_length_m"] for s in each.values()), 3),
+        "min_clearance_m": min(clear) if clear else None,
+        "log": log(robots[0]),
+        "reason": "; ".join(f"{ns}: {s['reason']}" for ns, s in each.items()),
+        "robots": each,
+    }
+
+
+def _supervise(s: ServiceProcess, now: float, rosout, monitors: list[RunMonitor], log) -> bool:
     """Restart a dead service once its back-off has passed (True when it did); end the run when
     it cannot be restarted."""
+    t = max(mo.t for mo in monitors)
     if s.pending_restart:
         if now >= s.next_start:
             s.pending_restart = False
-            _restart(s, record, rosout, monitor, log)
+            _restart(s, rosout, t, log)
             return True
         return False
     code = s.died()
@@ -231,10 +348,11 @@ def _supervise(s: ServiceProcess, now: float, record, rosout, monitor: RunMonito
     if s.schedule_restart(now):
         s.pending_restart = True
         log.warning("%s; restarting in %.1f s (try %d/%d)", text, s.next_start - now, s.restarts, s.max_restarts)
-        rosout.put(m.log(monitor.t, "launcher", f"{text}; restarting (try {s.restarts}/{s.max_restarts})", 30))
+        rosout.put(m.log(t, "launcher", f"{text}; restarting (try {s.restarts}/{s.max_restarts})", 30))
     else:
         why = "not restartable" if not s.restartable else f"gave up after {s.max_restarts} restarts"
-        monitor.finish(False, f"{text} ({why}); its output ends:\n{s.tail()}")
+        for mo in monitors:
+            mo.finish(False, f"{text} ({why}); its output ends:\n{s.tail()}")
         s.proc = None
     return False
 
@@ -247,32 +365,41 @@ def _write_state(logs_dir: Path, endpoint: str, services: list[ServiceProcess]) 
     tmp.replace(logs_dir / "run.json")
 
 
-def _restart(s: ServiceProcess, record, rosout, monitor, log) -> None:
-    if s.name == "recorder" and record is not None:
-        # Never overwrite what the killed recorder left: the next part gets its own file.
-        part = record.with_name(f"{record.stem}.part{s.restarts + 1}{record.suffix}")
-        s.argv = ["recorder", "-o", str(part)] + s.argv[3:]
+def next_part(output: str, restarts: int) -> str:
+    """Where a restarted writer puts its part: never over what the killed one left."""
+    p = Path(output)
+    return str(p.with_name(f"{p.stem}.part{restarts + 1}{p.suffix}"))
+
+
+def _restart(s: ServiceProcess, rosout, t: float, log) -> None:
+    if s.spec.output:
+        s.argv = s.spec.argv(output=next_part(s.spec.output, s.restarts))
     s.start()
     log.info("restarted %s (try %d/%d)", s.name, s.restarts, s.max_restarts)
-    rosout.put(m.log(monitor.t, "launcher", f"restarted {s.name} (try {s.restarts}/{s.max_restarts})", 20))
+    rosout.put(m.log(t, "launcher", f"restarted {s.name} (try {s.restarts}/{s.max_restarts})", 20))
 
 
-def _wait_alive(node: Node, services: list[ServiceProcess], timeout_s: float) -> list[ServiceProcess]:
-    """Wait for every service's liveliness token; those that never came (or died) are returned."""
-    alive: set[str] = set()
+def _wait_alive(buses: dict[str, Node], services: list[ServiceProcess], timeout_s: float) -> list[ServiceProcess]:
+    """Wait for every service's liveliness token (wolfnav/alive/<service> in its namespace); those
+    that never came (or died) are returned."""
+    alive: set[tuple[str, str]] = set()
+    for ns, b in buses.items():
+        def on_alive(name: str, up: bool, ns=ns) -> None:
+            (alive.add if up else alive.discard)((ns, name))
+        b.watch_alive(on_alive)
 
-    def on_alive(name: str, up: bool) -> None:
-        (alive.add if up else alive.discard)(name)
+    def token(s: ServiceProcess) -> tuple[str, str]:
+        return s.spec.namespace, s.spec.ready_as
 
-    node.watch_alive(on_alive)
+    stop = next(iter(buses.values())).stop
     deadline = time.monotonic() + timeout_s
-    while time.monotonic() < deadline and not node.stop.is_set():
-        if all(s.name in alive for s in services):
+    while time.monotonic() < deadline and not stop.is_set():
+        if all(token(s) in alive for s in services):
             return []
         if any(s.died() is not None for s in services):
             break
         time.sleep(0.02)
-    return [s for s in services if s.name not in alive]
+    return [s for s in services if token(s) not in alive]
 
 
 def _startup_failure(missing: list[ServiceProcess], services, node) -> int:
@@ -284,13 +411,21 @@ def _startup_failure(missing: list[ServiceProcess], services, node) -> int:
 
 
 def _print_summary(summary: dict, as_json: bool) -> None:
+    """The human summary; with --json it goes to stderr and the JSON object stands alone on stdout."""
+    human = sys.stderr if as_json else sys.stdout
     verdict = "reached the goal" if summary["reached"] else f"did not reach the goal ({summary['reason']})"
     clearance = summary["min_clearance_m"]
-    print(f"{summary['scenario']}: {summary['planner']} + {summary['controller']} {verdict}")
+    print(f"{summary['scenario']}: {summary['planner']} + {summary['controller']} {verdict}", file=human)
     print(f"  time {summary['time_s']:.2f} s (sim)   path {summary['path_length_m']:.2f} m   "
-          f"min clearance {clearance if clearance is None else f'{clearance:.3f}'} m   collisions {summary['collisions']}")
+          f"min clearance {clearance if clearance is None else f'{clearance:.3f}'} m   collisions {summary['collisions']}",
+          file=human)
+    for ns, s in summary.get("robots", {}).items():
+        print(f"  {ns}: {'reached' if s['reached'] else s['reason']}, time {s['time_s']:.2f} s, "
+              f"path {s['path_length_m']:.2f} m, collisions {s['collisions']}", file=human)
     if summary.get("restarts"):
-        print(f"  restarts: {summary['restarts']}")
-    print(f"  log: {summary['log'] or '(not recorded)'}")
+        print(f"  restarts: {summary['restarts']}", file=human)
+    print(f"  log: {summary['log'] or '(not recorded)'}", file=human)
+    if summary.get("viz"):
+        print(f"  viz: {summary['viz']} (open with `rerun {summary['viz']}`)", file=human)
     if as_json:
         print(json.dumps(summary))

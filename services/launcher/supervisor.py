@@ -10,8 +10,12 @@ import sys
 import time
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from wolfnav.netutil import ask_for_stacks
+
+if TYPE_CHECKING:
+    from wolfnav.launcher.graph import NodeSpec
 
 log = logging.getLogger("wolfnav.launcher")
 
@@ -29,6 +33,7 @@ class ServiceProcess:
     restarts: int = 0
     next_start: float = 0.0  # monotonic time before which a restart waits
     pending_restart: bool = False
+    spec: "NodeSpec | None" = None  # the graph node it runs (arguments, restart policy, output)
 
     def start(self) -> None:
         self.log_path.parent.mkdir(parents=True, exist_ok=True)
