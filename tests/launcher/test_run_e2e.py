@@ -241,5 +241,7 @@ def test_viz_headless_writes_a_valid_rerun_recording(tmp_path):
     assert r.returncode == 0, r.stderr[-2000:]
     rrd = log.with_suffix(".rrd")
     assert rrd.exists() and rrd.stat().st_size > 0
+    # the summary names the file, in the JSON and in the human lines
+    assert summary(r.stdout)["viz"] == str(rrd) and f"viz: {rrd}" in r.stderr
     v = subprocess.run([sys.executable, "-m", "rerun", "rrd", "verify", str(rrd)], capture_output=True, text=True, timeout=120)
     assert v.returncode == 0, v.stderr
