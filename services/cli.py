@@ -14,6 +14,7 @@ from wolfnav.errors import InputError, JobFailed
 # name -> (module, one-line help). The order is the order of `wolfnav --help`.
 COMMANDS: dict[str, tuple[str, str]] = {
     "run": ("wolfnav.launcher.cli", "start every service, drive the robot to the goal, print a summary"),
+    "compose": ("wolfnav.launcher.compose", "write a docker compose file from a process graph"),
     "plan": ("wolfnav.planner.plan_cli", "one offline global plan on a scenario's static map (no bus)"),
     "replay": ("wolfnav.replay.cli", "publish a recording back onto the bus with its original timing"),
     "report": ("wolfnav.report.cli", "metrics of a run from its recording alone"),

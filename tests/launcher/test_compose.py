@@ -1,5 +1,7 @@
-"""compose.yaml: every service runs a real wolfnav subcommand with arguments it accepts, and every
-endpoint points at the router's listening port. (No docker engine runs here, so we check the file.)"""
+"""compose.yaml: generated from the default process graph (`wolfnav compose`) and current; every
+service runs a real wolfnav subcommand with arguments it accepts, every endpoint points at the
+router's listening port, and the router is published on loopback only. (No docker engine runs
+here, so we check the file.)"""
 import argparse
 import importlib
 from pathlib import Path
@@ -52,3 +54,27 @@ def test_dockerfile_installs_the_project_with_the_wolfnav_entrypoint():
     assert "pip install" in text and 'ENTRYPOINT ["wolfnav"]' in text
     for folder in ("services", "sim2d", "schemas"):
         assert f"COPY {folder}" in text
+
+
+def test_compose_yaml_is_the_one_generated_from_the_default_graph():
+    from wolfnav.launcher.compose import render
+    assert (REPO / "compose.yaml").read_text() == render(None, "paper-s2"), \
+        "compose.yaml is stale: regenerate it with `wolfnav compose -o compose.yaml`"
+
+
+def test_router_port_is_published_on_loopback_only_unless_asked():
+    from wolfnav.launcher.compose import render
+    assert load()["services"]["router"]["ports"] == ["127.0.0.1:7447:7447"]
+    opened = yaml.safe_load(render(None, "paper-s2", router_bind="0.0.0.0"))
+    assert opened["services"]["router"]["ports"] == ["0.0.0.0:7447:7447"]
+
+
+def test_the_two_robot_graph_composes_with_namespaced_services():
+    from wolfnav.launcher.compose import render
+    doc = yaml.safe_load(render("two-robots", "paper-s2"))
+    for ns in ("robot1", "robot2"):
+        for role in ("recorder", "mapserver", "planner", "controller", "sim"):
+            svc = doc["services"][f"{ns}-{role}"]
+            args = parse(svc["command"])
+            assert args.namespace == ns and args.connect == ["tcp/router:7447"]
+        assert doc["services"][f"{ns}-sim"]["restart"] == "no"
