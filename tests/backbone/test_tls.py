@@ -1,67 +1,23 @@
 """TLS and mutual TLS through --zenoh-config: our own CA, a router on tls/127.0.0.1, two good
 clients exchange messages, a client without a valid certificate is refused."""
-import datetime as dt
-import ipaddress
 import json
 import signal
 import subprocess
 import threading
 
 import pytest
-from cryptography import x509
-from cryptography.hazmat.primitives import hashes, serialization
-from cryptography.hazmat.primitives.asymmetric import ec
-from cryptography.x509.oid import ExtendedKeyUsageOID, NameOID
-
 from wolfnav.schemas import messages as m
 from wolfnav.bus import BusOptions, Node
+from tests.pki import make_ca, make_leaf, write_ca, write_pair
 from tests.procs import free_port, spawn, stop, wait_port
 
 pytestmark = pytest.mark.process
 
 
-def _name(cn):
-    return x509.Name([x509.NameAttribute(NameOID.COMMON_NAME, cn)])
-
-
-def make_ca(cn):
-    key = ec.generate_private_key(ec.SECP256R1())
-    now = dt.datetime.now(dt.timezone.utc)
-    cert = (x509.CertificateBuilder().subject_name(_name(cn)).issuer_name(_name(cn)).public_key(key.public_key())
-            .serial_number(x509.random_serial_number()).not_valid_before(now - dt.timedelta(hours=1))
-            .not_valid_after(now + dt.timedelta(days=1))
-            .add_extension(x509.BasicConstraints(ca=True, path_length=None), critical=True)
-            .sign(key, hashes.SHA256()))
-    return key, cert
-
-
-def make_leaf(cn, ca_key, ca_cert):
-    key = ec.generate_private_key(ec.SECP256R1())
-    now = dt.datetime.now(dt.timezone.utc)
-    cert = (x509.CertificateBuilder().subject_name(_name(cn)).issuer_name(ca_cert.subject).public_key(key.public_key())
-            .serial_number(x509.random_serial_number()).not_valid_before(now - dt.timedelta(hours=1))
-            .not_valid_after(now + dt.timedelta(days=1))
-            .add_extension(x509.SubjectAlternativeName([x509.DNSName("localhost"),
-                                                        x509.IPAddress(ipaddress.ip_address("127.0.0.1"))]), critical=False)
-            .add_extension(x509.ExtendedKeyUsage([ExtendedKeyUsageOID.SERVER_AUTH, ExtendedKeyUsageOID.CLIENT_AUTH]), critical=False)
-            .add_extension(x509.BasicConstraints(ca=False, path_length=None), critical=True)
-            .sign(ca_key, hashes.SHA256()))
-    return key, cert
-
-
-def write_pair(dir_, name, key, cert):
-    kp, cp = dir_ / f"{name}.key", dir_ / f"{name}.pem"
-    kp.write_bytes(key.private_bytes(serialization.Encoding.PEM, serialization.PrivateFormat.PKCS8,
-                                     serialization.NoEncryption()))
-    cp.write_bytes(cert.public_bytes(serialization.Encoding.PEM))
-    return str(kp), str(cp)
-
-
 @pytest.fixture
 def pki(tmp_path):
     ca_key, ca_cert = make_ca("wolfnav test CA")
-    (tmp_path / "ca.pem").write_bytes(ca_cert.public_bytes(serialization.Encoding.PEM))
-    files = {"ca": str(tmp_path / "ca.pem")}
+    files = {"ca": write_ca(tmp_path, "ca", ca_cert)}
     for name in ("router", "alice", "bob"):
         files[name] = write_pair(tmp_path, name, *make_leaf(name, ca_key, ca_cert))
     rogue_key, rogue_ca = make_ca("rogue CA")
