@@ -109,3 +109,26 @@ def test_missing_graph_file_is_an_input_error(tmp_path):
         load_graph(tmp_path / "none.toml")
     with pytest.raises(InputError, match="packaged"):
         resolve_graph("no-such-graph")
+
+
+def test_run_with_a_bad_graph_exits_2_with_one_line_before_starting_anything(tmp_path):
+    import subprocess
+    from tests.procs import REPO, wolfnav_cmd
+    bad = tmp_path / "bad.toml"
+    bad.write_text('[[node]]\nname = "sim"\ncommand = "sim"\nrestart = "sometimes"\n')
+    r = subprocess.run(wolfnav_cmd("run", "paper-s1", "--graph", str(bad), "--no-record"), cwd=REPO,
+                       capture_output=True, text=True, timeout=120)
+    assert r.returncode == 2, r.stderr
+    lines = r.stderr.strip().splitlines()
+    assert len(lines) == 1 and str(bad) in lines[0] and "node[0].restart" in lines[0]
+
+
+def test_compose_command_writes_the_file(tmp_path):
+    import subprocess
+    from wolfnav.launcher.compose import render
+    from tests.procs import REPO, wolfnav_cmd
+    out = tmp_path / "compose.yaml"
+    r = subprocess.run(wolfnav_cmd("compose", "--graph", "two-robots", "-o", str(out)), cwd=REPO,
+                       capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0, r.stderr
+    assert out.read_text() == render("two-robots", "paper-s2")
