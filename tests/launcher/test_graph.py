@@ -48,11 +48,12 @@ def test_default_graph_gives_the_argument_lists_the_launcher_built_in_code():
 
 
 def test_real_time_without_recording_with_headless_viz():
-    ref, _, got, nodes = argvs(run_args("paper-s2", "--viz", "--namespace", "bot"), record=None, viz_file="/r/v.rrd")
+    ref, _, got, nodes = argvs(run_args("paper-s2", "--viz", "--namespace", "bot", "--continue-on-collision"),
+                               record=None, viz_file="/r/v.rrd")
     assert "recorder" not in got
     assert got["planner"] == ["planner", "--planner", "gsgwo", "--seed", "0", "--scenario", ref]
     assert got["viz"] == ["viz", "--robot-radius", "0.2", "-o", "/r/v.rrd"]
-    assert got["sim"] == ["sim", ref, "--rate", "1", "--seed", "0"]
+    assert got["sim"] == ["sim", ref, "--rate", "1", "--seed", "0", "--continue-on-collision"]
     assert {n.namespace for n in nodes} == {"bot"}
 
 
