@@ -55,5 +55,13 @@ services:
     depends_on: [router, recorder, mapserver, planner, controller]
     restart: "no"
 
+  goal:
+    # the scenario's goal on goal_pose, latched for late joiners (leave out to give
+    # goals another way, e.g. RViz's 2D Goal Pose)
+    <<: *service
+    command: ["goal", "paper-s2", "--connect", "tcp/router:7447"]
+    depends_on: [router, recorder, mapserver, planner, controller]
+    restart: on-failure:3
+
 volumes:
   recordings:

@@ -20,6 +20,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "report": ("wolfnav.report.cli", "metrics of a run from its recording alone"),
     "view": ("wolfnav.viz.view_cli", "convert a recording to a Rerun recording, or open the viewer"),
     "bench": ("wolfnav.bench.cli", "reproduction and performance suites"),
+    "goal": ("wolfnav.launcher.goal", "publish a goal_pose (from a scenario or --x/--y) and hold it for late joiners"),
     "scenarios": ("wolfnav.sim2d.scenarios_cli", "list packaged scenarios"),
     "sim": ("wolfnav.sim2d.node", "service: the pymunk world, robot base and lidar"),
     "mapserver": ("wolfnav.mapserver.node", "service: publishes the static map"),

@@ -32,7 +32,7 @@ TOPICS: dict[str, Topic] = {t.key: t for t in (
     _t("cmd_vel", "geometry_msgs/msg/TwistStamped", "controller replay", "sim viz",
        note="stamp = the scan it answers"),
     _t("map", "nav_msgs/msg/OccupancyGrid", "mapserver replay", "planner viz", latched=True),
-    _t("goal_pose", "geometry_msgs/msg/PoseStamped", "launcher replay", "planner controller sim viz", latched=True),
+    _t("goal_pose", "geometry_msgs/msg/PoseStamped", "launcher replay goal", "planner controller sim viz", latched=True),
     _t("plan", "nav_msgs/msg/Path", "planner replay", "controller sim launcher viz", latched=True),
     _t("local_plan", "nav_msgs/msg/Path", "controller replay", "viz", note="the chosen trajectory"),
     _t("sim/obstacles", "visualization_msgs/msg/MarkerArray", "sim replay", "viz",
@@ -47,7 +47,7 @@ TOPICS: dict[str, Topic] = {t.key: t for t in (
        note="events worth keeping in the log: restarts, plan failures"),
 )}
 
-SERVICES = ("sim", "mapserver", "planner", "controller", "recorder", "viz", "launcher", "replay", "router")
+SERVICES = ("sim", "mapserver", "planner", "controller", "recorder", "viz", "launcher", "replay", "router", "goal")
 
 
 def topic(key: str) -> Topic:

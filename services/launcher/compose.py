@@ -90,6 +90,11 @@ def render(graph_ref: str | None, scenario_ref: str, planner: str = "gsgwo", con
     before = [n.name for n in nodes if n.start == "before_goal"]
     for n in nodes:
         out += [""] + _service(n, connect, ["router"] + (before if n.start == "after_goal" else []))
+    # `wolfnav run` publishes the goal itself once the first phase is up; here a service does
+    out += ["", "  goal:", "    # the scenario's goal on goal_pose, latched for late joiners (leave out to give",
+            "    # goals another way, e.g. RViz's 2D Goal Pose)", "    <<: *service",
+            f"    command: {_flow(['goal', scenario_ref, '--connect', connect])}",
+            f"    depends_on: [{', '.join(['router'] + before)}]", "    restart: on-failure:3"]
     out += ["", "volumes:", "  recordings:", ""]
     return "\n".join(out)
 
