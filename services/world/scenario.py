@@ -17,6 +17,8 @@ Keys (SI units, angles in radians):
              (-max_speed..0), max_yaw_rate [rad/s], max_accel [m/s²], max_yaw_accel [rad/s²],
              max_decel [m/s²], max_yaw_decel [rad/s²]
     [lidar]  beams, fov [rad], range_min [m], range_max [m], rate [Hz], noise_std [m] (0 = off)
+    [meta]   shortest_path_m [m]: the shortest collision-free path's length, written by
+             `wolfnav scenarios generate` for the bench's ratios (checked, not used by the sim)
     [[obstacle]] type = "circle" (radius) | "box" (size = [width, height], angle (0));
              center; velocity = [vx, vy] or waypoints = [[x, y], ...] (≥ 2) with speed [m/s] > 0;
              with waypoints, center may be left out (it is the first waypoint)
@@ -69,7 +71,7 @@ _LIDAR_KEYS = {
     "rate": "rate_hz",
     "noise_std": "noise_std_m",
 }
-_TOP_KEYS = {"name", "description", "world", "robot", "lidar", "obstacle"}
+_TOP_KEYS = {"name", "description", "world", "robot", "lidar", "obstacle", "meta"}
 _ROBOT_KEYS = {"radius", "start", "goal", "goal_tolerance", *_LIMIT_KEYS}
 _OBSTACLE_KEYS = {"type", "center", "radius", "size", "angle", "velocity", "waypoints", "speed"}
 
@@ -136,6 +138,9 @@ def parse_scenario(doc: dict, source: str = "", default_name: str = "") -> Scena
     limits = _limits(r, robot_t)
 
     lidar = _lidar(r, r.table(doc, "lidar", "", default={}))
+    meta = r.table(doc, "meta", "", default={})  # for benches only: the sim ignores it
+    r.keys(meta, {"shortest_path_m"}, "meta")
+    r.number(meta, "shortest_path_m", "meta", positive=True)
 
     raw_obs = doc.get("obstacle", [])
     if not isinstance(raw_obs, list) or not all(isinstance(o, dict) for o in raw_obs):
