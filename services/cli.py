@@ -20,7 +20,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "report": ("wolfnav.report.cli", "metrics of a run from its recording alone"),
     "view": ("wolfnav.viz.view_cli", "convert a recording to a Rerun recording, or open the viewer"),
     "bench": ("wolfnav.bench.cli", "reproduction and performance suites"),
-    "scenarios": ("wolfnav.sim2d.scenarios_cli", "list packaged scenarios"),
+    "scenarios": ("wolfnav.bench.scenarios_cli", "list packaged scenarios; `generate` makes new worlds"),
     "sim": ("wolfnav.sim2d.node", "service: the pymunk world, robot base and lidar"),
     "mapserver": ("wolfnav.mapserver.node", "service: publishes the static map"),
     "planner": ("wolfnav.planner.node", "service: GSGWO/GWO/PSO global planner"),
