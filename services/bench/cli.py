@@ -14,6 +14,7 @@ SUITES = {
     "planning": "Table 5: GSGWO, GWO, PSO path planning on paper-s1 against the exact shortest path",
     "dynamic": "Sec. 7.2: DWA against the fusion with 1 to 6 moving obstacles (Fig. 9, 10)",
     "chaos": "issue 18: runs under random kills, stops, garbage floods, far goals and bad maps",
+    "nav": "navigation over many worlds (packaged, a folder, BARN, generated): success, contacts, SPL, BARN score",
     "perf": "performance: codec, bus, sim, planner, controller, recorder, end to end",
 }
 
