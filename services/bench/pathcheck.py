@@ -13,7 +13,7 @@ disc): fine for ten obstacles, hours for BARN's 240 cylinders. So here:
    the radius from every obstacle, checked exactly with the planner's `segment_clearance` (one
    place for the geometry). The result is a path checked exactly; its length is an upper bound on
    the true shortest, a few percent above it at most (the grid's homotopy, pulled taut).
-A gap narrower than 2 (r + h) is seen as closed, so `h` is small (2.5 cm up to 5 cm on large maps).
+A gap narrower than 2 (r + h) is seen as closed, so `h` is small (2.5 cm, up to 10 cm on 60 m maps).
 """
 from __future__ import annotations
 
@@ -29,9 +29,9 @@ _TOL = 1e-9
 
 
 def grid_step(bounds) -> float:
-    """Cell size [m]: 2.5 cm, coarser on big maps so that a grid stays under ~1.5 million cells."""
+    """Cell size [m]: 2.5 cm up to 24 m maps, then coarser (10 cm at 60 m: 360 000 cells)."""
     span = max(bounds[2] - bounds[0], bounds[3] - bounds[1])
-    return float(min(0.05, max(0.025, span / 1200.0)))
+    return float(min(0.1, max(0.025, span / 600.0)))
 
 
 def _free_grid(obstacles, bounds, radius_m: float, h: float):

@@ -222,6 +222,11 @@ def world_name(kind: str, seed: int) -> str:
 
 def generate(kind: str, seed: int, difficulty: float = 0.5) -> str:
     """One checked world's TOML text (see the module docstring)."""
+    return generate_checked(kind, seed, difficulty)[0]
+
+
+def generate_checked(kind: str, seed: int, difficulty: float = 0.5) -> tuple[str, np.ndarray]:
+    """The TOML text and the checked path (points start -> goal) whose length it records."""
     from wolfnav.sim2d.scenario import parse_scenario
 
     if kind not in BUILDERS:
@@ -240,12 +245,12 @@ def generate(kind: str, seed: int, difficulty: float = 0.5) -> str:
             scenario = parse_scenario(tomllib.loads(to_toml(name, desc, w, None)), source=name)
         except InputError:
             continue  # start or goal not clear: draw again
-        length, _ = shortest_length(scenario)
+        length, points = shortest_length(scenario)
         if not math.isfinite(length):
             continue
         text = to_toml(name, desc, w, length)
         parse_scenario(tomllib.loads(text), source=name)  # the file as written loads too
-        return text
+        return text, points
     raise RuntimeError(f"{kind} seed {seed}: no world with a path in {MAX_ATTEMPTS} draws")
 
 
