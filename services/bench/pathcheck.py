@@ -24,6 +24,7 @@ from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import dijkstra
 
 from wolfnav.planner.shortest import segment_clearance
+from wolfnav.sim2d.geometry import obstacle_sdf
 
 _TOL = 1e-9
 
@@ -50,19 +51,8 @@ def _free_grid(obstacles, bounds, radius_m: float, h: float):
         if i0 >= i1 or j0 >= j1:
             continue
         px, py = np.meshgrid(xs[i0:i1], ys[j0:j1])
-        free[j0:j1, i0:i1] &= _distance(ob, px, py) >= need
+        free[j0:j1, i0:i1] &= obstacle_sdf(ob, np.stack([px, py], axis=-1)) >= need  # the sim's geometry
     return free, xs, ys
-
-
-def _distance(ob, px: np.ndarray, py: np.ndarray) -> np.ndarray:
-    """Exact distance from points to a static obstacle's shape (0 inside)."""
-    cx, cy = ob.center
-    if ob.kind == "circle":
-        return np.maximum(np.hypot(px - cx, py - cy) - ob.radius_m, 0.0)
-    c, s = math.cos(ob.angle_rad), math.sin(ob.angle_rad)
-    u = np.abs((px - cx) * c + (py - cy) * s) - 0.5 * ob.size[0]
-    v = np.abs(-(px - cx) * s + (py - cy) * c) - 0.5 * ob.size[1]
-    return np.hypot(np.maximum(u, 0.0), np.maximum(v, 0.0))
 
 
 def _nearest_free(free: np.ndarray, xs, ys, p, h: float) -> int | None:
