@@ -154,6 +154,7 @@ def judge(log, scenario, shortest_m: float | None, timeout_s: float, reason: str
     verdict = {
         "outcome": outcome,
         "success": success,
+        "reached": reached,
         "contact": contact is not None,
         "timeout": outcome == "timeout",
         "reason": reason,
@@ -175,8 +176,8 @@ def describe(v: dict) -> str:
     """One line saying what happened (for the failures list)."""
     if v["outcome"] == "contact":
         what = "the wall" if v["contact_with"] == "wall" else f"obstacle {v['contact_with']}"
-        fault = {True: "at fault: moving toward it", False: "not at fault", None: "fault unknown"}[v["at_fault"]]
-        toward = "" if v.get("toward_mps") is None else f" at {v['toward_mps']:.2f} m/s"
+        fault = {True: "at fault", False: "not at fault", None: "fault unknown"}[v["at_fault"]]
+        toward = "" if v.get("toward_mps") is None else f" ({v['toward_mps']:.2f} m/s toward it)"
         mover = "" if not v.get("obstacle_speed_mps") else f"; the obstacle moved at {v['obstacle_speed_mps']:.2f} m/s"
         return (f"contact with {what} at t = {v['contact_t_s']:.2f} s, robot at {v['contact_speed_mps'] or 0:.2f} m/s, "
                 f"{fault}{toward}{mover}")

@@ -23,7 +23,8 @@ Output, under --out (default logs/bench):
     nav-<utc>/failures/         each failed run's MCAP and its `wolfnav report --plot` PNG, and
     nav-<utc>/failures.txt      one line per failure saying what happened
 The table (stdout) has one row per kind × method; a kind is a world's name up to its last "-"
-(barn, clutter, paper-dyn...). With barn, BARN's own figures are printed beside its published
+(barn, clutter, paper-dyn...). `errors` counts runs the machinery lost (no summary from `wolfnav run`,
+or a recording that ends short of the goal the launcher saw) and leaves them out of every rate. With barn, BARN's own figures are printed beside its published
 move_base DWA baseline. Successful runs' recordings are deleted unless --keep-logs.
 """
 from __future__ import annotations
@@ -157,10 +158,16 @@ def run_and_judge(task: dict) -> dict:
     scenario = load_scenario(task["world"])
     verdict = judge(read_log(str(record), keys=JUDGED_KEYS), scenario, task["shortest_m"], task["timeout_s"], summary.get("reason", ""))
     row.update(verdict)
-    if verdict["success"] and not task["keep_logs"]:
+    if summary.get("reached") and not verdict["reached"] and not verdict["contact"]:
+        # the launcher saw the goal but the recording ends short of it: the file lost its tail, so the
+        # run cannot be judged from ground truth; a machinery error, kept with the failures to look at
+        row.update(outcome="error", success=False, error=(
+            f"recording incomplete: it ends at t = {verdict['sim_end_s']:.1f} s, "
+            f"{verdict['distance_to_goal_m'] or 0:.2f} m from the goal, where the launcher saw the goal reached"))
+    if row["success"] and not task["keep_logs"]:
         record.unlink(missing_ok=True)
         shutil.rmtree(services, ignore_errors=True)
-    elif not verdict["success"]:
+    elif not row["success"]:
         failures = Path(task["failures"])
         failures.mkdir(parents=True, exist_ok=True)
         kept = failures / record.name
@@ -168,7 +175,7 @@ def run_and_judge(task: dict) -> dict:
         if services.exists():
             shutil.move(str(services), failures / services.name)
         row["log"] = str(kept)
-        row["what"] = describe(verdict)
+        row["what"] = f"machinery error: {row['error']}" if "error" in row else describe(verdict)
         try:
             from wolfnav.report.plot import plot_run
 
