@@ -34,7 +34,7 @@ def extract(folder: str | Path) -> list[Path]:
 def with_shortest(text: str, source: str) -> str:
     """The scenario text with `[meta] shortest_path_m` put before its first obstacle."""
     from wolfnav.bench.pathcheck import shortest_length
-    from wolfnav.sim2d.scenario import parse_scenario
+    from wolfnav.world.scenario import parse_scenario
 
     scenario = parse_scenario(tomllib.loads(text), source=source)
     length, _ = shortest_length(scenario)

@@ -114,7 +114,7 @@ def world_files(args, folder: Path) -> list[Path]:
         if not files:
             raise InputError("no *.toml scenario files in this folder", source=args.dir)
     else:
-        from wolfnav.sim2d.scenario import list_scenarios, scenario_path
+        from wolfnav.world.scenario import list_scenarios, scenario_path
 
         files = [scenario_path(n) for n, _ in list_scenarios()]
     if args.sample is not None:
@@ -141,7 +141,7 @@ def run_and_judge(task: dict) -> dict:
     """Run one world with one method and seed, judge its recording, file it (failures kept)."""
     from wolfnav.bench.judge import describe, judge
     from wolfnav.logs.reader import read_log
-    from wolfnav.sim2d.scenario import load_scenario
+    from wolfnav.world.scenario import load_scenario
 
     planner, controller, flags = METHODS[task["method"]]
     record = Path(task["record"])
@@ -254,7 +254,7 @@ def print_barn(fig: dict, method: str) -> None:
 # ---- the command ------------------------------------------------------------------------------------
 
 def main(args: argparse.Namespace) -> int:
-    from wolfnav.sim2d.scenario import load_scenario
+    from wolfnav.world.scenario import load_scenario
 
     barn = args.suite == "barn"
     methods = parse_methods(args.methods, barn)

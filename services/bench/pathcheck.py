@@ -2,7 +2,7 @@
 
     length_m, points = shortest_length(scenario)     # inf, (0, 2) when start and goal are cut off
 
-The visibility graph of wolfnav.planner.shortest is exact but quadratic in its nodes (about 180 per
+The visibility graph of wolfnav.bench.shortest is exact but quadratic in its nodes (about 180 per
 disc): fine for ten obstacles, hours for BARN's 240 cylinders. So here:
 1. a grid of cell `h` marks a cell free when the robot's disc there keeps at least `h` from every
    static obstacle's exact shape and from the walls. With that margin every segment between two
@@ -10,7 +10,7 @@ disc): fine for ten obstacles, hours for BARN's 240 cylinders. So here:
    real path, never a leak through a gap the robot does not fit.
 2. Dijkstra over the 8-connected free cells (scipy.sparse.csgraph) gives a path, or none.
 3. String pulling: from each point, jump to the farthest later point whose straight segment keeps
-   the radius from every obstacle, checked exactly with the planner's `segment_clearance` (one
+   the radius from every obstacle, checked exactly with the visibility graph's `segment_clearance` (one
    place for the geometry). The result is a path checked exactly; its length is an upper bound on
    the true shortest, a few percent above it at most (the grid's homotopy, pulled taut).
 A gap narrower than 2 (r + h) is seen as closed, so `h` is small (2.5 cm, up to 10 cm on 60 m maps).
@@ -23,8 +23,8 @@ import numpy as np
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import dijkstra
 
-from wolfnav.planner.shortest import segment_clearance
-from wolfnav.sim2d.geometry import obstacle_sdf
+from wolfnav.bench.shortest import segment_clearance
+from wolfnav.world.geometry import obstacle_sdf
 
 _TOL = 1e-9
 

@@ -227,7 +227,7 @@ def generate(kind: str, seed: int, difficulty: float = 0.5) -> str:
 
 def generate_checked(kind: str, seed: int, difficulty: float = 0.5) -> tuple[str, np.ndarray]:
     """The TOML text and the checked path (points start -> goal) whose length it records."""
-    from wolfnav.sim2d.scenario import parse_scenario
+    from wolfnav.world.scenario import parse_scenario
 
     if kind not in BUILDERS:
         raise InputError(f"unknown kind {kind!r}; choose from {', '.join(KINDS)}", field="KIND")

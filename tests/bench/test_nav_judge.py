@@ -18,7 +18,7 @@ from wolfnav.recorder.writer import LogWriter
 from wolfnav.schemas import codec
 from wolfnav.schemas import messages as m
 from wolfnav.sim2d.handler import SimHandler
-from wolfnav.sim2d.scenario import parse_scenario
+from wolfnav.world.scenario import parse_scenario
 from wolfnav.sim2d.world import Sim
 
 WORLD = """

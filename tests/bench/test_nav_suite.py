@@ -9,7 +9,7 @@ import pytest
 
 from wolfnav.bench import barn, nav
 from wolfnav.errors import InputError
-from wolfnav.sim2d.scenario import load_scenario
+from wolfnav.world.scenario import load_scenario
 
 SHORT_TRIP = """name = "short-trip"
 [world]

@@ -10,8 +10,8 @@ import pytest
 
 from wolfnav.bench import worlds
 from wolfnav.errors import InputError
-from wolfnav.sim2d.geometry import bounds_clearance, obstacle_sdf
-from wolfnav.sim2d.scenario import load_scenario
+from wolfnav.world.geometry import bounds_clearance, obstacle_sdf
+from wolfnav.world.scenario import load_scenario
 
 SEEDS = range(10)
 
@@ -53,7 +53,7 @@ def test_kinds_follow_their_families():
 
 
 def load_scenario_text(text: str):
-    from wolfnav.sim2d.scenario import parse_scenario
+    from wolfnav.world.scenario import parse_scenario
 
     return parse_scenario(tomllib.loads(text), source="generated")
 
