@@ -1,9 +1,17 @@
-"""Read a wolfnav MCAP recording, recovering what a killed recorder left.
+"""Read a recording, a bare MCAP file or a rosbag2 bag folder, recovering what a killed recorder left.
 
-    log = read_log("logs/run.mcap")            # InputError when it is not an MCAP file
+    log = read_log("logs/run.mcap")            # or "logs/run" (the bag folder), InputError when neither
     log.recovered, log.note                    # True (and why) when the index was missing
-    for m in log.messages: m.key, m.type, m.data, m.log_time_ns, m.publish_time_ns
+    for m in log.messages: m.key, m.type, m.data, m.log_time_ns, m.publish_time_ns, m.stamp_ns
     log.decoded("odom")                        # [(Message, decoded msg)] of one key
+    log.iter_decoded()                         # every typed message, decoded, in log_time order
+
+A bag folder is read as rosbag2 reads it: metadata.yaml's relative_file_paths, in order (a split
+bag has several), MCAP or sqlite3 (.db3, through rosbags) files; a folder without metadata.yaml
+(its recorder was killed before writing it) is read from its `*.mcap` files in index order. The
+payloads a recorder set aside (`<file>.undecoded.jsonl`, docs/interfaces.md §4) come back as
+messages with type "". A plain geometry_msgs/Twist comes out of `decoded` as a TwistStamped
+stamped with the sim time last seen (clock or odom), so report and view take either cmd_vel type.
 
 A finished file is read through its summary and index (`mcap.reader.make_reader`). A file without
 them (the recorder was killed, the disk filled up) is read as a stream from the start: every
@@ -13,9 +21,14 @@ recorder received them; equal times keep file order).
 """
 from __future__ import annotations
 
+import base64
+import binascii
+import json
 import os
+import re
 from dataclasses import dataclass, field
-from typing import Any, Iterable
+from pathlib import Path
+from typing import Any, Iterable, Iterator
 
 from mcap.exceptions import McapError
 from mcap.reader import make_reader
@@ -23,8 +36,11 @@ from mcap.records import Channel, Message as McapMessage, Metadata, Schema
 from mcap.stream_reader import StreamReader
 
 from wolfnav.schemas import codec
+from wolfnav.schemas import messages as msgs
 from wolfnav.errors import InputError
-from wolfnav.recorder.writer import COUNTS_NAME, META_NAME, key_of
+from wolfnav.recorder.writer import COUNTS_NAME, META_NAME, header_stamp_ns, key_of, sidecar_path
+
+TWIST = "geometry_msgs/msg/Twist"
 
 MAGIC = b"\x89MCAP0\r\n"
 
@@ -32,13 +48,18 @@ MAGIC = b"\x89MCAP0\r\n"
 @dataclass(frozen=True)
 class Message:
     key: str  # bus key, without the namespace
-    type: str  # ROS type, "" on a raw channel (unknown key or undecodable payload)
+    type: str  # ROS type, "" for a payload set aside (unknown key or undecodable payload)
     data: bytes  # the payload as it was on the bus
     log_time_ns: int  # receive time, wall clock
-    publish_time_ns: int  # header stamp (sim time) when the type has one, else log_time
+    publish_time_ns: int  # send time as recorded (ours: the receive time, as rosbag2's)
 
     def decode(self) -> Any:
         return codec.decode(self.type, self.data, check_finite=False)
+
+    @property
+    def stamp_ns(self) -> int | None:
+        """The header stamp (sim time) when the type starts with one."""
+        return header_stamp_ns(self.type, self.data) if self.type else None
 
 
 @dataclass
@@ -71,15 +92,25 @@ class Log:
         return [m for m in self.messages if m.key == key]
 
     def decoded(self, key: str) -> list[tuple[Message, Any]]:
-        """Every typed message of `key`, decoded (raw-channel payloads are left out)."""
-        out = []
+        """Every typed message of `key`, decoded (payloads set aside are left out)."""
+        return [(m, msg) for m, msg in self.iter_decoded() if m.key == key]
+
+    def iter_decoded(self) -> Iterator[tuple[Message, Any]]:
+        """Every typed message that decodes, in log order; a Twist comes as a TwistStamped
+        whose stamp is the latest clock or odom stamp before it (a Twist carries none)."""
+        sim_ns = 0
         for m in self.messages:
-            if m.key == key and m.type:
-                try:
-                    out.append((m, m.decode()))
-                except codec.DecodeError:
-                    continue
-        return out
+            if not m.type:
+                continue
+            try:
+                msg = m.decode()
+            except codec.DecodeError:
+                continue
+            if m.key in ("clock", "odom") and m.stamp_ns is not None:
+                sim_ns = m.stamp_ns
+            if m.type == TWIST:
+                msg = msgs.TwistStamped(header=msgs.header(sim_ns * 1e-9, "base_link"), twist=msg)
+            yield m, msg
 
 
 def _check_magic(path: str) -> None:
@@ -104,15 +135,96 @@ def _message(channels: dict[int, Channel], schemas: dict[int, Schema], rec: Mcap
 def read_log(path: str | os.PathLike, keys: Iterable[str] | None = None) -> Log:
     """The whole recording in memory (see the module docstring); `keys` keeps only those."""
     path = os.fspath(path)
-    _check_magic(path)
-    wanted = set(keys) if keys is not None else None
-    log = _read_indexed(path)
-    if log is None:
-        log = _read_stream(path)
-    if wanted is not None:
+    if os.path.isdir(path):
+        log = _read_bag_folder(path)
+    else:
+        log = _read_file(path)
+    if keys is not None:
+        wanted = set(keys)
         log.messages = [m for m in log.messages if m.key in wanted]
     log.messages.sort(key=lambda m: m.log_time_ns)  # stable: equal times keep file order
     return log
+
+
+def _read_file(path: str) -> Log:
+    """One storage file: MCAP (ours or anyone's) or a rosbag2 sqlite3 file, with its sidecar."""
+    if path.endswith(".db3"):
+        return _read_db3(path)
+    _check_magic(path)
+    log = _read_indexed(path)
+    if log is None:
+        log = _read_stream(path)
+    log.messages += _read_sidecar(path)
+    return log
+
+
+_INDEX = re.compile(r"_(\d+)\.mcap$")
+
+
+def _read_bag_folder(folder: str) -> Log:
+    meta_path = Path(folder) / "metadata.yaml"
+    if meta_path.is_file():
+        files = [Path(folder) / Path(p).name for p in _relative_file_paths(meta_path)]
+        missing = [str(f) for f in files if not f.exists()]
+        if missing:
+            raise InputError(f"files listed in metadata.yaml are missing: {', '.join(missing)}", source=folder)
+    else:  # the recorder died before writing metadata.yaml: take the MCAP files it left
+        files = sorted(Path(folder).glob("*.mcap"),
+                       key=lambda p: (int(m.group(1)) if (m := _INDEX.search(p.name)) else 0, p.name))
+        if not files:
+            raise InputError("neither metadata.yaml nor *.mcap files: not a rosbag2 bag folder", source=folder)
+    parts = [_read_file(str(f)) for f in files]
+    log = Log(folder, [m for p in parts for m in p.messages], profile=parts[0].profile if parts else "")
+    for p in parts:
+        log.metadata.update(p.metadata)
+    notes = [p.note for p in parts if p.recovered]
+    log.recovered = bool(notes)
+    log.note = "; ".join(notes)
+    return log
+
+
+def _relative_file_paths(meta_path: Path) -> list[str]:
+    from ruamel.yaml import YAML, YAMLError
+
+    try:
+        info = YAML(typ="safe").load(meta_path.read_text(encoding="utf-8"))["rosbag2_bagfile_information"]
+        paths = [str(p) for p in info["relative_file_paths"]]
+    except (OSError, YAMLError, KeyError, TypeError) as exc:
+        raise InputError(f"not a rosbag2 metadata file ({type(exc).__name__}: {exc})",
+                         source=str(meta_path), field="relative_file_paths") from None
+    if not paths:
+        raise InputError("lists no files", source=str(meta_path), field="relative_file_paths")
+    return paths
+
+
+def _read_db3(path: str) -> Log:
+    """A rosbag2 sqlite3 storage file (rosbags' Writer default), through rosbags' reader."""
+    from rosbags.rosbag2 import Reader
+    from rosbags.rosbag2.errors import ReaderError
+
+    try:
+        with Reader(path) as reader:
+            messages = [Message(key_of(c.topic), c.msgtype, bytes(raw), t, t) for c, t, raw in reader.messages()]
+    except (ReaderError, OSError) as exc:
+        raise InputError(f"not a readable rosbag2 sqlite3 file: {exc}", source=path) from None
+    return Log(path, messages)
+
+
+def _read_sidecar(mcap_path: str) -> list[Message]:
+    """The payloads the recorder set aside beside this file; a line cut short ends the read."""
+    path = sidecar_path(mcap_path)
+    if not path.is_file():
+        return []
+    out = []
+    with open(path, encoding="utf-8") as f:
+        for line in f:
+            try:
+                rec = json.loads(line)
+                data = base64.b64decode(rec["payload_b64"], validate=True)
+                out.append(Message(str(rec["key"]), "", data, int(rec["log_time_ns"]), int(rec["log_time_ns"])))
+            except (ValueError, KeyError, TypeError, binascii.Error):
+                break  # a killed recorder's last line
+    return out
 
 
 def _read_indexed(path: str) -> Log | None:

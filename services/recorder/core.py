@@ -5,17 +5,17 @@
     rec.tick(now_ns)                             # closes the chunk once flush_period_s has passed
     rec.finish()                                 # counts into the file's metadata, summary, index
 
-A payload whose key is in the topic table is checked with the codec (structure only: NaN/inf
-are recorded as sent) and goes on the raw channel when it does not decode, so the typed
-channels stay readable by every ros2 tool. Nothing is dropped.
+A payload whose key has a known ROS type (writer.key_type) is checked with the codec (structure
+only: NaN/inf are recorded as sent); one that does not decode, or whose key has no known type,
+goes into the sidecar file beside the recording, so every channel keeps a schema and the bag
+stays readable by every ros2 tool. Nothing is dropped; `undecoded/<key>` counts what went aside.
 """
 from __future__ import annotations
 
 from collections import Counter
 
 from wolfnav.schemas import codec
-from wolfnav import topics
-from wolfnav.recorder.writer import LogWriter
+from wolfnav.recorder.writer import LogWriter, key_type
 
 
 class Recorder:
@@ -30,15 +30,18 @@ class Recorder:
         self._dirty = False
 
     def on_message(self, key: str, payload: bytes, log_time_ns: int) -> None:
-        typed = True
-        t = topics.TOPICS.get(key)
-        if self.validate and t is not None:
+        typename = key_type(key)
+        reason = "no known ROS type for this key" if typename is None else ""
+        if self.validate and typename is not None:
             try:
-                codec.decode(t.type, payload, check_finite=False)
-            except codec.DecodeError:
-                typed = False
-                self.invalid[key] += 1
-        self.writer.write(key, payload, log_time_ns, typed=typed)
+                codec.decode(typename, payload, check_finite=False)
+            except codec.DecodeError as exc:
+                reason = str(exc)
+        if reason:
+            self.writer.set_aside(key, payload, log_time_ns, reason)
+            self.invalid[key] += 1
+        else:
+            self.writer.write(key, payload, log_time_ns)
         self.written[key] += 1
         self._dirty = True
 
@@ -54,15 +57,16 @@ class Recorder:
         return False
 
     def counts(self) -> dict[str, str]:
-        """received/written/invalid per key, as MCAP metadata strings."""
+        """received/written/undecoded per key, as MCAP metadata strings."""
         out = {}
         for key in sorted(set(self.received) | set(self.written)):
             out[f"received/{key}"] = str(self.received[key])
             out[f"written/{key}"] = str(self.written[key])
             if self.invalid[key]:
-                out[f"invalid/{key}"] = str(self.invalid[key])
+                out[f"undecoded/{key}"] = str(self.invalid[key])
         out["received"] = str(sum(self.received.values()))
         out["written"] = str(sum(self.written.values()))
+        out["undecoded"] = str(sum(self.invalid.values()))  # in the sidecar file, not in the MCAP
         return out
 
     def mismatched(self) -> list[str]:

@@ -1,4 +1,4 @@
-"""`wolfnav recorder`: every key under the namespace into MCAP (docs/interfaces.md §4).
+"""`wolfnav recorder`: every key under the namespace into a rosbag2 MCAP bag (docs/interfaces.md §4).
 
 zenoh's callback only stamps and queues (an unbounded queue: nothing is dropped, memory absorbs
 bursts); the service loop writes, flushes every `--flush-s` (default 0.5 s, so a SIGKILL loses
@@ -30,7 +30,10 @@ def default_path(prefix: str = "") -> str:
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("-o", "--output", metavar="PATH", help="the MCAP file (default logs/<UTC time>.mcap)")
+    p.add_argument("-o", "--output", metavar="PATH",
+                   help="NAME.mcap: that MCAP file and the rosbag2 bag folder NAME/ beside it; NAME: only the "
+                        "bag folder NAME/ (metadata.yaml, NAME_0.mcap), as ros2 bag record -o (default "
+                        "logs/<UTC time>.mcap)")
     p.add_argument("--flush-s", type=float, default=0.5, metavar="S",
                    help="close the current chunk at least this often [s] (default 0.5)")
     p.add_argument("--meta", action="append", default=[], metavar="KEY=VALUE",

@@ -1,36 +1,74 @@
-"""The MCAP layout of a wolfnav recording (docs/interfaces.md §4), written with the `mcap` library.
+"""The files of a wolfnav recording (docs/interfaces.md §4): a rosbag2 (Jazzy) MCAP bag.
 
 - profile `ros2`; one channel per bus key, topic `/` + key (the namespace is left out of the
-  topic and kept in the `wolfnav` metadata record as `namespace`);
-- message encoding `cdr` (the bus payload as is, encapsulation header included), schema encoding
-  `ros2msg`, schema name = the type, schema data = codec.definition(type), the rosbag2-style text;
-- a key that is not in services/topics.py, or a payload that does not decode as its key's type,
-  still goes in, byte for byte, on a schemaless channel (schema id 0, message encoding
-  `application/octet-stream`) with channel metadata saying why, so that the typed channels stay
-  decodable by every ros2 reader and nothing on the bus is lost;
-- log_time = when the recorder received the message [ns, wall clock, Unix epoch];
-  publish_time = the message's header stamp [ns, **simulation time**] when its type starts with
-  a std_msgs/Header or a builtin_interfaces/Time (every wolfnav type but MarkerArray), else the
-  log_time. rosbag2 puts the send time there; ours is the time the message speaks about, which
-  is what report and view order by. Consumers that need wall time use log_time.
-- zstd chunks; `flush()` closes the chunk in progress and pushes it to the file, so a killed
-  recorder loses at most what arrived since the last flush (the recorder flushes every second).
+  topic and kept in the `wolfnav` metadata record as `namespace`); message encoding `cdr` (the
+  bus payload as is), schema encoding `ros2msg`, schema name = the type, schema data =
+  codec.definition(type);
+- each channel's metadata as rosbag2_storage_mcap writes it: `offered_qos_profiles` (transient
+  local for the latched keys of services/topics.py) and `topic_type_hash` (RIHS01); the file's
+  `rosbag2` metadata record (ROS_DISTRO); see wolfnav.recorder.rosbag2 for the sources followed;
+- log_time = when the recorder received the message [ns, wall clock]; publish_time = the send
+  time, which the bus does not hand the recorder, so the receive time too (rosbag2's own
+  recorder does the same when the middleware gives no source timestamp). The sim time of a
+  message is its header stamp, read from the payload (`header_stamp_ns`);
+- every channel has a schema: a key whose type is unknown, or a payload that does not decode as
+  its type, goes byte for byte into the sidecar `<mcap stem>.undecoded.jsonl` beside the MCAP
+  (one JSON object a line: key, log_time_ns, reason, payload_b64), counted in the metadata,
+  because rosbag2's reader refuses a whole file over one schemaless channel;
+- keys outside our table whose ROS type is conventional (`tf`, `tf_static` from a robot) are
+  recorded with their type (FOREIGN_TYPES);
+- the bag folder: `-o NAME.mcap` writes the MCAP at NAME.mcap (what every wolfnav command and
+  the launcher name) and the rosbag2 folder NAME/ holding `metadata.yaml` and NAME_0.mcap, a
+  hard link to the same bytes; `-o NAME` (no suffix) writes only the folder, as
+  `ros2 bag record -o NAME` does. metadata.yaml is written at finish, as rosbag2 does;
+- zstd chunks; `flush()` closes the chunk in progress, so a killed recorder loses at most what
+  arrived since the last flush.
 """
 from __future__ import annotations
 
+import base64
+import json
+import logging
+import os
 import struct
 from functools import lru_cache
-from typing import BinaryIO
+from pathlib import Path
 
 from mcap.writer import CompressionType, Writer
 
 from wolfnav.schemas import codec
 from wolfnav import topics
+from wolfnav.recorder import rosbag2
+
+log = logging.getLogger("wolfnav.recorder")
 
 PROFILE = "ros2"
-RAW_ENCODING = "application/octet-stream"
 META_NAME = "wolfnav"  # metadata record: namespace, recorder options, anything passed with --meta
 COUNTS_NAME = "wolfnav/counts"  # metadata record written at finish: received and written per key
+SIDECAR_SUFFIX = ".undecoded.jsonl"
+
+# Keys that are not wolfnav's but carry a conventional ROS type (a robot's own TF, say).
+FOREIGN_TYPES: dict[str, tuple[str, rosbag2.Qos]] = {
+    "tf": ("tf2_msgs/msg/TFMessage", rosbag2.Qos(depth=100)),
+    "tf_static": ("tf2_msgs/msg/TFMessage", rosbag2.LATCHED),
+}
+
+
+def key_type(key: str) -> str | None:
+    """The ROS type a key is recorded as: the table's, else a conventional one, else None."""
+    t = topics.TOPICS.get(key)
+    if t is not None:
+        return t.type
+    foreign = FOREIGN_TYPES.get(key)
+    return foreign[0] if foreign else None
+
+
+def key_qos(key: str) -> rosbag2.Qos:
+    t = topics.TOPICS.get(key)
+    if t is not None:
+        return rosbag2.LATCHED if t.latched else rosbag2.VOLATILE
+    foreign = FOREIGN_TYPES.get(key)
+    return foreign[1] if foreign else rosbag2.VOLATILE
 
 
 @lru_cache(maxsize=None)
@@ -65,20 +103,59 @@ def key_of(topic: str) -> str:
     return topic[1:] if topic.startswith("/") else topic
 
 
-class LogWriter:
-    """One MCAP recording. `write(key, payload, log_time_ns)`; `flush()`; `finish(counts)`."""
+def bag_layout(output: str) -> tuple[Path, Path]:
+    """(MCAP path, bag folder) of the recorder's `-o` (see the module docstring)."""
+    out = Path(output)
+    if out.suffix == ".mcap":
+        return out, out.with_suffix("")
+    return out / f"{out.name}_0.mcap", out
 
-    def __init__(self, output: str | BinaryIO, namespace: str = "", meta: dict[str, str] | None = None,
+
+def sidecar_path(mcap_path: str | os.PathLike) -> Path:
+    p = Path(mcap_path)
+    return p.with_name(p.stem + SIDECAR_SUFFIX)
+
+
+class LogWriter:
+    """One recording. `write(key, payload, log_time_ns)`, `set_aside(key, payload, log_time_ns,
+    reason)`, `flush()`, `finish(counts)`."""
+
+    def __init__(self, output: str | os.PathLike, namespace: str = "", meta: dict[str, str] | None = None,
                  chunk_size: int = 1 << 20):
-        self._file = open(output, "wb") if isinstance(output, str) else output
-        self._owns_file = isinstance(output, str)
+        self.path, self.bag_dir = bag_layout(os.fspath(output))
+        if self.path.parent != self.bag_dir:
+            self.bag_dir.mkdir(parents=True, exist_ok=True)
+        self._file = open(self.path, "wb")
+        sidecar_path(self.path).unlink(missing_ok=True)  # an earlier run's, under the same name
+        self._bag_file = self._link_into_bag()
         self._mcap = Writer(self._file, chunk_size=chunk_size, compression=CompressionType.ZSTD)
         self._mcap.start(profile=PROFILE, library="wolfnav recorder")
+        self._mcap.add_metadata(rosbag2.METADATA_RECORD, {"ROS_DISTRO": rosbag2.ROS_DISTRO})
+        self._mcap.add_metadata(META_NAME, {"namespace": namespace, **(meta or {})})
+        self.meta = {"namespace": namespace, **(meta or {})}
         self._schemas: dict[str, int] = {}
-        self._channels: dict[tuple[str, bool], int] = {}
+        self._channels: dict[str, int] = {}
+        self._topics: dict[str, rosbag2.TopicEntry] = {}
+        self._first_ns: int | None = None
+        self._last_ns: int | None = None
+        self._sidecar = None
+        self.set_aside_count = 0
         self._finished = False
         self.written = 0
-        self._mcap.add_metadata(META_NAME, {"namespace": namespace, **(meta or {})})
+
+    def _link_into_bag(self) -> Path | None:
+        """The MCAP's name inside the bag folder (itself when `-o` named the folder)."""
+        if self.path.parent == self.bag_dir:
+            return self.path
+        inside = self.bag_dir / f"{self.bag_dir.name}_0.mcap"
+        for stale in (inside, sidecar_path(inside), self.bag_dir / "metadata.yaml"):  # an earlier run of the same name
+            stale.unlink(missing_ok=True)
+        try:
+            os.link(self.path, inside)
+        except OSError as exc:  # a file system without hard links: the bare file is still whole
+            log.warning("no bag folder for %s (%s); the MCAP file alone is the recording", self.path, exc)
+            return None
+        return inside
 
     def _schema_id(self, typename: str) -> int:
         sid = self._schemas.get(typename)
@@ -87,41 +164,73 @@ class LogWriter:
             self._schemas[typename] = sid
         return sid
 
-    def channel_id(self, key: str, typed: bool = True) -> int:
-        """The channel of `key`: typed (its table type) or the raw one (unknown key, bad payload)."""
-        t = topics.TOPICS.get(key)
-        typed = typed and t is not None
-        cid = self._channels.get((key, typed))
+    def channel_id(self, key: str) -> int:
+        """The channel of `key`, registered with its schema and rosbag2 metadata on first use."""
+        cid = self._channels.get(key)
         if cid is None:
-            if typed:
-                cid = self._mcap.register_channel(topic_name(key), "cdr", self._schema_id(t.type))
-            else:
-                why = "not a key of services/topics.py" if t is None else f"payloads that did not decode as {t.type}"
-                cid = self._mcap.register_channel(topic_name(key), RAW_ENCODING, 0,
-                                                  {"wolfnav.raw": why})
-            self._channels[(key, typed)] = cid
+            typename = key_type(key)
+            if typename is None:
+                raise KeyError(f"{key!r} has no known ROS type; set it aside instead")
+            qos = (key_qos(key),)
+            cid = self._mcap.register_channel(
+                topic_name(key), "cdr", self._schema_id(typename),
+                {"offered_qos_profiles": rosbag2.qos_yaml(qos), "topic_type_hash": rosbag2.type_hash(typename)})
+            self._channels[key] = cid
+            self._topics[key] = rosbag2.TopicEntry(topic_name(key), typename, qos)
         return cid
 
-    def write(self, key: str, payload: bytes, log_time_ns: int, typed: bool = True) -> None:
-        """Append one message; `typed=False` puts it on the key's raw channel."""
-        t = topics.TOPICS.get(key)
-        stamp = header_stamp_ns(t.type, payload) if (typed and t is not None) else None
-        self._mcap.add_message(self.channel_id(key, typed), log_time=log_time_ns, data=payload,
-                               publish_time=log_time_ns if stamp is None else stamp)
+    def write(self, key: str, payload: bytes, log_time_ns: int) -> None:
+        """Append one message of a key with a known type (see key_type)."""
+        self._mcap.add_message(self.channel_id(key), log_time=log_time_ns, data=payload, publish_time=log_time_ns)
+        self._topics[key].count += 1
+        self._first_ns = log_time_ns if self._first_ns is None else min(self._first_ns, log_time_ns)
+        self._last_ns = log_time_ns if self._last_ns is None else max(self._last_ns, log_time_ns)
         self.written += 1
 
+    def set_aside(self, key: str, payload: bytes, log_time_ns: int, reason: str) -> None:
+        """Keep a message that cannot go on a typed channel, in the sidecar file."""
+        if self._sidecar is None:
+            self._sidecar = open(sidecar_path(self.path), "w", encoding="utf-8")
+            if self._bag_file is not None and self._bag_file != self.path:  # the folder's copy, as the MCAP's
+                inside = sidecar_path(self._bag_file)
+                inside.unlink(missing_ok=True)
+                os.link(sidecar_path(self.path), inside)
+        line = {"key": key, "log_time_ns": log_time_ns, "reason": reason,
+                "payload_b64": base64.b64encode(payload).decode("ascii")}
+        self._sidecar.write(json.dumps(line) + "\n")
+        self.set_aside_count += 1
+
     def flush(self) -> None:
-        """Close the chunk in progress and push it to the OS (not fsync)."""
+        """Close the chunk in progress and push it (and the sidecar) to the OS (not fsync)."""
         if not self._finished:
             self._mcap.flush()
+            if self._sidecar is not None:
+                self._sidecar.flush()
 
     def finish(self, counts: dict[str, str] | None = None) -> None:
-        """Write the counts metadata, the summary and the index, close the file."""
+        """Write the counts metadata, the summary and the index, close the files, and write the
+        bag folder's metadata.yaml."""
         if self._finished:
             return
         if counts is not None:
             self._mcap.add_metadata(COUNTS_NAME, counts)
         self._mcap.finish()
         self._finished = True
-        if self._owns_file:
-            self._file.close()
+        self._file.close()
+        if self._sidecar is not None:
+            self._sidecar.close()
+        if self._bag_file is not None:
+            self._write_bag_metadata(counts or {})
+
+    def _write_bag_metadata(self, counts: dict[str, str]) -> None:
+        start = self._first_ns or 0
+        duration = (self._last_ns - start) if self._last_ns is not None else 0
+        files = [rosbag2.FileEntry(self._bag_file.name, start, duration, self.written)]
+        custom = {f"wolfnav.{k}": v for k, v in self.meta.items()}
+        if self.set_aside_count:
+            custom["wolfnav.undecoded"] = str(self.set_aside_count)
+            custom["wolfnav.undecoded_file"] = sidecar_path(self.path).name
+        text = rosbag2.bag_metadata_yaml(list(self._topics.values()), files, custom)
+        tmp = self.bag_dir / "metadata.yaml.tmp"
+        tmp.write_text(text, encoding="utf-8")
+        tmp.replace(self.bag_dir / "metadata.yaml")

@@ -1,4 +1,4 @@
-"""The recorder's file: the ros2 MCAP layout of docs/interfaces.md §4, read back by the mcap tools."""
+"""The recorder's file: the rosbag2 MCAP layout of docs/interfaces.md §4, read back by the mcap tools."""
 from __future__ import annotations
 
 import pytest
@@ -8,7 +8,7 @@ from mcap_ros2.decoder import DecoderFactory
 from wolfnav.errors import InputError
 from wolfnav.logs.reader import read_log
 from wolfnav.recorder.core import Recorder
-from wolfnav.recorder.writer import LogWriter, RAW_ENCODING, header_stamp_ns
+from wolfnav.recorder.writer import LogWriter, header_stamp_ns, sidecar_path
 from tests.logs._logs import T0_NS, odom_bytes, scan_bytes, small_log
 
 
@@ -20,15 +20,14 @@ def test_layout_is_ros2_and_every_typed_channel_decodes(tmp_path):
         assert reader.get_header().profile == "ros2"
         summary = reader.get_summary()
         topics = {c.topic: c for c in summary.channels.values()}
-        assert set(topics) == {"/map", "/odom", "/scan", "/not/in/the/table"}
+        assert set(topics) == {"/map", "/odom", "/scan"}  # the unknown key is in the sidecar
         scan = topics["/scan"]
         schema = summary.schemas[scan.schema_id]
         assert (scan.message_encoding, schema.encoding, schema.name) == ("cdr", "ros2msg", "sensor_msgs/msg/LaserScan")
         text = schema.data.decode()
         assert text.startswith("std_msgs/Header header\n")
         assert "builtin_interfaces/Time stamp" in text and "time stamp" not in text.replace("Time stamp", "")
-        raw = topics["/not/in/the/table"]
-        assert raw.schema_id == 0 and raw.message_encoding == RAW_ENCODING
+        assert all(c.schema_id != 0 for c in summary.channels.values())
         decoded = {}
         for _, channel, message, msg in reader.iter_decoded_messages(topics=["/map", "/odom", "/scan"]):
             decoded[channel.topic] = decoded.get(channel.topic, 0) + 1
@@ -46,7 +45,8 @@ def test_times_bytes_and_order_come_back(tmp_path):
     assert not log.recovered and log.namespace == "robot1"
     assert [(m.key, m.data, m.log_time_ns) for m in log.messages] == written
     scan = log.of("scan")[3]
-    assert scan.publish_time_ns == 300_000_000  # header stamp (sim time), t = 0.3 s
+    assert scan.stamp_ns == 300_000_000  # header stamp (sim time), t = 0.3 s
+    assert scan.publish_time_ns == scan.log_time_ns  # as rosbag2 when the send time is unknown
     unknown = log.of("not/in/the/table")[0]
     assert unknown.type == "" and unknown.publish_time_ns == unknown.log_time_ns
 
@@ -57,7 +57,7 @@ def test_header_stamp_only_where_the_type_starts_with_one():
     assert header_stamp_ns("sensor_msgs/msg/LaserScan", b"\x00\x01") is None
 
 
-def test_a_bad_payload_on_a_known_key_goes_raw_and_is_counted(tmp_path):
+def test_a_bad_payload_on_a_known_key_goes_to_the_sidecar_and_is_counted(tmp_path):
     path = str(tmp_path / "b.mcap")
     rec = Recorder(LogWriter(path))
     rec.on_message("scan", scan_bytes(0.0), T0_NS)
@@ -65,7 +65,8 @@ def test_a_bad_payload_on_a_known_key_goes_raw_and_is_counted(tmp_path):
     rec.finish()
     log = read_log(path)
     assert [(m.type, m.data) for m in log.messages] == [("sensor_msgs/msg/LaserScan", scan_bytes(0.0)), ("", b"garbage")]
-    assert log.counts["written/scan"] == "2" and log.counts["invalid/scan"] == "1"
+    assert log.counts["written/scan"] == "2" and log.counts["undecoded/scan"] == "1"
+    assert log.counts["undecoded"] == "1" and sidecar_path(path).is_file()
 
 
 def test_flush_period_is_honoured_in_the_core(tmp_path):
