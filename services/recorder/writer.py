@@ -123,8 +123,8 @@ class LogWriter:
     def __init__(self, output: str | os.PathLike, namespace: str = "", meta: dict[str, str] | None = None,
                  chunk_size: int = 1 << 20):
         self.path, self.bag_dir = bag_layout(os.fspath(output))
-        if self.path.parent != self.bag_dir:
-            self.bag_dir.mkdir(parents=True, exist_ok=True)
+        self.bag_dir.mkdir(parents=True, exist_ok=True)
+        (self.bag_dir / "metadata.yaml").unlink(missing_ok=True)  # an earlier run's, under the same name
         self._file = open(self.path, "wb")
         sidecar_path(self.path).unlink(missing_ok=True)  # an earlier run's, under the same name
         self._bag_file = self._link_into_bag()
@@ -148,7 +148,7 @@ class LogWriter:
         if self.path.parent == self.bag_dir:
             return self.path
         inside = self.bag_dir / f"{self.bag_dir.name}_0.mcap"
-        for stale in (inside, sidecar_path(inside), self.bag_dir / "metadata.yaml"):  # an earlier run of the same name
+        for stale in (inside, sidecar_path(inside)):  # an earlier run of the same name
             stale.unlink(missing_ok=True)
         try:
             os.link(self.path, inside)

@@ -1,4 +1,5 @@
-"""`wolfnav view LOG|--last [-o FILE.rrd]`: a recording as a Rerun recording (entities: wolfnav.viz.rerun_log).
+"""`wolfnav view LOG|--last [-o FILE.rrd]`: a recording (MCAP file or rosbag2 bag folder) as a Rerun
+recording (entities: wolfnav.viz.rerun_log).
 
 With -o, or without a display, it writes the .rrd (default: LOG with the .rrd suffix); with a
 display and no -o it spawns the Rerun viewer and streams to it.
@@ -37,9 +38,8 @@ def convert(log_path: str, rrd_path: str | None, spawn: bool = False) -> int:
         radius = 0.2
     viz = RerunLogger(rec, robot_radius_m=radius)
     n = 0
-    for msg in log.messages:
-        if msg.type:
-            n += viz.log_message(msg.key, msg.decode())
+    for msg, decoded in log.iter_decoded():  # a Twist cmd_vel comes stamped (wolfnav.logs.reader)
+        n += viz.log_message(msg.key, decoded)
     rec.flush()
     rec.disconnect()
     return n

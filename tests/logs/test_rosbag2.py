@@ -1,0 +1,163 @@
+"""Recordings as rosbag2 (Jazzy) writes them, checked with independent readers (rosbags,
+mcap-ros2-support), and rosbag2 bags from elsewhere (rosbags' Writer, split bags, Twist cmd_vel)
+through report, view and the shared reader (docs/interfaces.md §4)."""
+from __future__ import annotations
+
+import json
+import subprocess
+
+import numpy as np
+import pytest
+from mcap.reader import make_reader
+from mcap_ros2.decoder import DecoderFactory
+from rosbags.rosbag2 import Reader, StoragePlugin, Writer
+from rosbags.interfaces import QosDurability
+
+from wolfnav.logs.reader import read_log
+from wolfnav.recorder import rosbag2
+from wolfnav.recorder.core import Recorder
+from wolfnav.recorder.writer import LogWriter, sidecar_path
+from wolfnav.schemas import codec
+from wolfnav.schemas import messages as m
+from tests.logs._logs import T0_NS, map_bytes, odom_bytes, scan_bytes, small_log
+from tests.procs import REPO, wolfnav_cmd
+
+LATCHED = {"/map"}  # of the keys small_log writes
+
+
+def test_std_msgs_string_hash_is_rosbag2s():
+    assert rosbag2.type_hash("std_msgs/msg/String") == \
+        "RIHS01_df668c740482bbd48fb39d76a70dfd4bd59db1288021743503259e948f6b1a18"
+
+
+def test_qos_text_is_yaml_cpp_block_style():
+    text = rosbag2.qos_yaml((rosbag2.LATCHED,))
+    lines = text.splitlines()
+    assert lines[0] == "- history: keep_last" and lines[3] == "  durability: transient_local"
+    assert "  deadline:\n    sec: 9223372036\n    nsec: 854775807" in text
+    assert lines[-1] == "  avoid_ros_namespace_conventions: false" and not text.endswith("\n")
+
+
+@pytest.mark.parametrize("as_folder", [True, False], ids=["bag folder", "bare file"])
+def test_recording_opens_with_rosbags_reader_and_qos_reads_back(tmp_path, as_folder):
+    path = tmp_path / "run.mcap"
+    written = small_log(str(path))
+    assert (tmp_path / "run" / "metadata.yaml").is_file()
+    typed = [w for w in written if w[0] != "not/in/the/table"]
+    with Reader(tmp_path / "run" if as_folder else path) as reader:
+        by_topic = {c.topic: c for c in reader.connections}
+        assert set(by_topic) == {"/map", "/odom", "/scan"}
+        for topic, conn in by_topic.items():
+            assert conn.msgtype == codec.TYPESTORE.types[conn.msgtype].__msgtype__
+            if as_folder:  # rosbags takes the hash from metadata.yaml (the MCAP test checks the file's)
+                assert conn.digest == rosbag2.type_hash(conn.msgtype)
+            (qos,) = conn.ext.offered_qos_profiles
+            want = QosDurability.TRANSIENT_LOCAL if topic in LATCHED else QosDurability.VOLATILE
+            assert qos.durability == want and qos.depth == (1 if topic in LATCHED else 10)
+        got = [(c.topic, bytes(raw), t) for c, t, raw in reader.messages()]
+        assert reader.message_count == len(typed)
+    assert got == [("/" + k, d, t) for k, d, t in typed]
+
+
+def test_file_carries_the_rosbag2_record_and_decodes_with_mcap_ros2(tmp_path):
+    path = tmp_path / "run.mcap"
+    small_log(str(path))
+    for f in (path, tmp_path / "run" / "run_0.mcap"):  # the same bytes under both names
+        with open(f, "rb") as fh:
+            reader = make_reader(fh, decoder_factories=[DecoderFactory()])
+            meta = {md.name: md.metadata for md in reader.iter_metadata()}
+            assert meta["rosbag2"] == {"ROS_DISTRO": "jazzy"}
+            summary = reader.get_summary()
+            for c in summary.channels.values():
+                assert set(c.metadata) == {"offered_qos_profiles", "topic_type_hash"}
+                assert c.metadata["topic_type_hash"] == rosbag2.type_hash(summary.schemas[c.schema_id].name)
+            n = sum(1 for _ in reader.iter_decoded_messages())
+    assert n == len(read_log(path).messages) - len(read_log(path).of("not/in/the/table"))
+    assert sidecar_path(path).is_file() and read_log(tmp_path / "run").of("not/in/the/table")
+
+
+def test_a_folder_output_is_a_bag_folder_only(tmp_path):
+    rec = Recorder(LogWriter(str(tmp_path / "bag")))
+    rec.on_message("odom", odom_bytes(0.0), T0_NS)
+    rec.finish()
+    assert sorted(p.name for p in (tmp_path / "bag").iterdir()) == ["bag_0.mcap", "metadata.yaml"]
+    with Reader(tmp_path / "bag") as reader:
+        assert reader.message_count == 1
+
+
+def test_a_foreign_tf_is_recorded_with_its_schema(tmp_path):
+    path = tmp_path / "tf.mcap"
+    tf = codec.msg_class("tf2_msgs/msg/TFMessage")(transforms=[])
+    rec = Recorder(LogWriter(str(path)))
+    rec.on_message("tf", codec.encode("tf2_msgs/msg/TFMessage", tf), T0_NS)
+    rec.finish()
+    with Reader(path) as reader:
+        assert [(c.topic, c.msgtype) for c in reader.connections] == [("/tf", "tf2_msgs/msg/TFMessage")]
+
+
+def _twist_bag(path, storage: StoragePlugin) -> int:
+    """A bag as a ROS 2 robot would leave it, written by rosbags: odom, scan, a plain Twist cmd_vel."""
+    ts = codec.TYPESTORE
+    with Writer(path, version=9, storage_plugin=storage) as w:
+        conns = {k: w.add_connection("/" + k, t, typestore=ts) for k, t in
+                 (("odom", "nav_msgs/msg/Odometry"), ("scan", "sensor_msgs/msg/LaserScan"),
+                  ("cmd_vel", "geometry_msgs/msg/Twist"), ("map", "nav_msgs/msg/OccupancyGrid"))}
+        w.write(conns["map"], T0_NS, map_bytes())
+        n = 0
+        for k in range(100):
+            t = k * 0.02
+            ns = T0_NS + int(t * 1e9) + 1000
+            w.write(conns["odom"], ns, odom_bytes(t))
+            if k % 5 == 0:
+                w.write(conns["scan"], ns + 1, scan_bytes(t))
+                twist = m.Twist(linear=m.Vector3(x=0.1, y=0.0, z=0.0), angular=m.Vector3(x=0.0, y=0.0, z=0.05 * k))
+                w.write(conns["cmd_vel"], ns + 2, codec.encode("geometry_msgs/msg/Twist", twist))
+                n += 1
+    return n
+
+
+@pytest.mark.parametrize("storage", [StoragePlugin.MCAP, StoragePlugin.SQLITE3], ids=["mcap", "sqlite3"])
+def test_a_twist_bag_goes_through_report_and_view(tmp_path, storage):
+    bag = tmp_path / "robot"
+    n = _twist_bag(bag, storage)
+    log = read_log(bag)
+    cmds = log.decoded("cmd_vel")
+    assert len(cmds) == n and cmds[3][1].header.stamp.sec == 0 and cmds[3][1].twist.angular.z == pytest.approx(0.75)
+    out = subprocess.run(wolfnav_cmd("report", str(bag), "--json"), cwd=REPO, capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0, out.stderr
+    assert json.loads(out.stdout.strip().splitlines()[-1])["path_length_m"] > 0
+    rrd = tmp_path / "robot.rrd"
+    out = subprocess.run(wolfnav_cmd("view", str(bag), "-o", str(rrd)), cwd=REPO, capture_output=True, text=True,
+                         timeout=120)
+    assert out.returncode == 0, out.stderr
+    assert rrd.stat().st_size > 0 and f"written to {rrd}" in out.stdout
+
+
+def test_a_split_bag_is_read_across_its_files(tmp_path):
+    folder = tmp_path / "split"
+    folder.mkdir()
+    files, topics = [], {}
+    for i, (t0, t1) in enumerate(((0.0, 1.0), (1.0, 2.0))):
+        w = LogWriter(str(folder / f"split_{i}.mcap"))
+        times = []
+        for k in range(int(t0 * 10), int(t1 * 10)):
+            ns = T0_NS + k * 100_000_000
+            w.write("odom", odom_bytes(k * 0.1), ns)
+            times.append(ns)
+        w.finish()
+        files.append(rosbag2.FileEntry(f"split_{i}.mcap", times[0], times[-1] - times[0], len(times)))
+        topics.setdefault("odom", rosbag2.TopicEntry("/odom", "nav_msgs/msg/Odometry", (rosbag2.VOLATILE,))).count += len(times)
+    (folder / "metadata.yaml").write_text(rosbag2.bag_metadata_yaml(list(topics.values()), files))
+    log = read_log(folder)
+    stamps = [msg.header.stamp for _, msg in log.decoded("odom")]
+    assert len(stamps) == 20 and np.all(np.diff([m.to_sec(s) for s in stamps]) > 0)
+    with Reader(folder) as reader:  # and rosbags agrees it is one bag
+        assert reader.message_count == 20
+
+
+def test_a_bag_folder_listing_a_missing_file_is_bad_input(tmp_path):
+    folder = tmp_path / "broken"
+    folder.mkdir()
+    (folder / "metadata.yaml").write_text(rosbag2.bag_metadata_yaml([], [rosbag2.FileEntry("broken_0.mcap", 0, 0, 0)]))
+    out = subprocess.run(wolfnav_cmd("report", str(folder)), cwd=REPO, capture_output=True, text=True, timeout=60)
+    assert out.returncode == 2 and "missing" in out.stderr and out.stderr.strip().count("\n") == 0
