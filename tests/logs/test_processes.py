@@ -121,3 +121,42 @@ def test_replay_reproduces_bytes_order_and_timing(router, bus, tmp_path):
     err = (t_got - t_rec) - np.median(t_got - t_rec)
     assert np.median(np.abs(err)) < 0.005
     assert np.percentile(np.abs(err), 90) < 0.010, f"timing off by up to {np.abs(err).max() * 1e3:.1f} ms"
+
+
+def test_garbage_and_a_foreign_tf_leave_no_schemaless_channel(router, bus, tmp_path):
+    """What a bridged robot adds to the bus: its own /tf, stray bytes on our keys, keys we do not know."""
+    from mcap.reader import make_reader
+    from rosbags.rosbag2 import Reader
+
+    from wolfnav.schemas import codec
+
+    path = tmp_path / "mixed.mcap"
+    proc = spawn(["recorder", "-o", str(path)], router)
+    node = bus("robot", strict=False)
+    keys = ("scan", "tf", "not/in/the/table")
+    pubs = {k: node.raw_publisher(k, block=True) for k in keys}
+    for k, p in pubs.items():
+        deadline = time.monotonic() + 10
+        while not p.matching_status.matching:
+            assert time.monotonic() < deadline, f"the recorder never subscribed to {k}"
+            time.sleep(0.005)
+    tf = codec.encode("tf2_msgs/msg/TFMessage", codec.msg_class("tf2_msgs/msg/TFMessage")(transforms=[]))
+    sent = {"scan": [scan_bytes(0.0), b"\x00\x01garbage", scan_bytes(0.1)], "tf": [tf, tf],
+            "not/in/the/table": [b"opaque"]}
+    for k, payloads in sent.items():
+        for data in payloads:
+            pubs[k].put(data)
+    want = {k: len(v) for k, v in sent.items()}
+    assert _wait_recorded(str(path), want) == want
+    assert stop(proc) == 0, proc.stderr.read().decode()
+    with open(path, "rb") as f:
+        summary = make_reader(f).get_summary()
+    channels = {c.topic: summary.schemas[c.schema_id].name for c in summary.channels.values() if c.schema_id}
+    assert len(channels) == len(summary.channels) == 2
+    assert channels == {"/scan": "sensor_msgs/msg/LaserScan", "/tf": "tf2_msgs/msg/TFMessage"}
+    with Reader(tmp_path / "mixed") as reader:
+        assert {c.topic: c.msgcount for c in reader.connections} == {"/scan": 2, "/tf": 2}
+    log = read_log(path)
+    assert log.counts["undecoded/scan"] == log.counts["undecoded/not/in/the/table"] == "1"
+    assert log.counts["undecoded"] == "2"
+    assert sorted(m.data for m in log.messages if not m.type) == [b"\x00\x01garbage", b"opaque"]
