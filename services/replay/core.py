@@ -34,6 +34,7 @@ def schedule(messages: Sequence[Message], rate: float = 1.0, topics_: Iterable[s
     chosen = [msg for msg in messages if (not keep or msg.key in keep) and msg.key not in drop]
     if not chosen:
         return []
+    _check_types(chosen)
     t0 = chosen[0].log_time_ns
     out = []
     for msg in chosen:
@@ -41,6 +42,16 @@ def schedule(messages: Sequence[Message], rate: float = 1.0, topics_: Iterable[s
         t = topics.TOPICS.get(msg.key)
         out.append(Item(offset, msg.key, msg.data, bool(t and t.latched)))
     return out
+
+
+def _check_types(chosen: Sequence[Message]) -> None:
+    """A key recorded with another type than the bus carries (a robot's plain Twist cmd_vel, say)
+    would reach our services as garbage: refuse it by name rather than publish it."""
+    for msg in chosen:
+        t = topics.TOPICS.get(msg.key)
+        if t is not None and msg.type and msg.type != t.type:
+            raise InputError(f"{msg.key} is {msg.type} in the recording but the bus carries {t.type}; "
+                             f"leave it out with --exclude {msg.key}", field="--topic")
 
 
 def duration_s(items: Sequence[Item]) -> float:

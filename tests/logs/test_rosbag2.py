@@ -161,3 +161,27 @@ def test_a_bag_folder_listing_a_missing_file_is_bad_input(tmp_path):
     (folder / "metadata.yaml").write_text(rosbag2.bag_metadata_yaml([], [rosbag2.FileEntry("broken_0.mcap", 0, 0, 0)]))
     out = subprocess.run(wolfnav_cmd("report", str(folder)), cwd=REPO, capture_output=True, text=True, timeout=60)
     assert out.returncode == 2 and "missing" in out.stderr and out.stderr.strip().count("\n") == 0
+
+
+def test_replay_refuses_a_key_recorded_with_another_type(tmp_path):
+    from wolfnav.errors import InputError
+    from wolfnav.replay.core import schedule
+
+    bag = tmp_path / "robot"
+    _twist_bag(bag, StoragePlugin.MCAP)
+    messages = read_log(bag).messages
+    with pytest.raises(InputError, match="cmd_vel is geometry_msgs/msg/Twist"):
+        schedule(messages, 0.0)
+    assert {it.key for it in schedule(messages, 0.0, exclude=["cmd_vel"])} == {"map", "odom", "scan"}
+
+
+def test_last_takes_bag_folders_and_counts_ours_once(tmp_path):
+    import os
+
+    from wolfnav.logs.latest import newest_recording
+
+    small_log(str(tmp_path / "ours.mcap"))  # also writes the folder ours/
+    assert newest_recording(tmp_path).name == "ours.mcap"
+    _twist_bag(tmp_path / "robot", StoragePlugin.MCAP)
+    os.utime(tmp_path / "robot", ns=(T0_NS * 2, T0_NS * 2))
+    assert newest_recording(tmp_path).name == "robot"
