@@ -229,7 +229,7 @@ class LogWriter:
         custom = {f"wolfnav.{k}": v for k, v in self.meta.items()}
         if self.set_aside_count:
             custom["wolfnav.undecoded"] = str(self.set_aside_count)
-            custom["wolfnav.undecoded_file"] = sidecar_path(self.path).name
+            custom["wolfnav.undecoded_file"] = sidecar_path(self._bag_file).name  # beside metadata.yaml
         text = rosbag2.bag_metadata_yaml(list(self._topics.values()), files, custom)
         tmp = self.bag_dir / "metadata.yaml.tmp"
         tmp.write_text(text, encoding="utf-8")

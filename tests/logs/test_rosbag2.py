@@ -74,6 +74,11 @@ def test_file_carries_the_rosbag2_record_and_decodes_with_mcap_ros2(tmp_path):
             n = sum(1 for _ in reader.iter_decoded_messages())
     assert n == len(read_log(path).messages) - len(read_log(path).of("not/in/the/table"))
     assert sidecar_path(path).is_file() and read_log(tmp_path / "run").of("not/in/the/table")
+    from ruamel.yaml import YAML
+
+    info = YAML(typ="safe").load((tmp_path / "run" / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
+    assert info["custom_data"]["wolfnav.undecoded"] == "10" and info["ros_distro"] == "jazzy"
+    assert (tmp_path / "run" / info["custom_data"]["wolfnav.undecoded_file"]).is_file()
 
 
 def test_a_folder_output_is_a_bag_folder_only(tmp_path):
