@@ -16,11 +16,11 @@ pytestmark = pytest.mark.process
 KEYS = ("scan", "odom", "not/in/the/table")
 
 
-def _publishers(node):
+def _publishers(node, keys=KEYS):
     # block: a burst of 900 messages from a tight loop met full queues under CI load, and zenoh's
     # default drops there (234 of 300 per key arrived once); this test counts what the recorder
     # writes of what reaches it, the bench measures throughput
-    pubs = {k: node.raw_publisher(k, block=True) for k in KEYS}
+    pubs = {k: node.raw_publisher(k, block=True) for k in keys}
     for k, p in pubs.items():
         deadline = time.monotonic() + 10
         while not p.matching_status.matching:
@@ -133,13 +133,7 @@ def test_garbage_and_a_foreign_tf_leave_no_schemaless_channel(router, bus, tmp_p
     path = tmp_path / "mixed.mcap"
     proc = spawn(["recorder", "-o", str(path)], router)
     node = bus("robot", strict=False)
-    keys = ("scan", "tf", "not/in/the/table")
-    pubs = {k: node.raw_publisher(k, block=True) for k in keys}
-    for k, p in pubs.items():
-        deadline = time.monotonic() + 10
-        while not p.matching_status.matching:
-            assert time.monotonic() < deadline, f"the recorder never subscribed to {k}"
-            time.sleep(0.005)
+    pubs = _publishers(node, ("scan", "tf", "not/in/the/table"))
     tf = codec.encode("tf2_msgs/msg/TFMessage", codec.msg_class("tf2_msgs/msg/TFMessage")(transforms=[]))
     sent = {"scan": [scan_bytes(0.0), b"\x00\x01garbage", scan_bytes(0.1)], "tf": [tf, tf],
             "not/in/the/table": [b"opaque"]}
