@@ -48,7 +48,8 @@ def convert(log_path: str, rrd_path: str | None, spawn: bool = False) -> int:
 def main(args: argparse.Namespace) -> int:
     args.log = chosen_log(args, command="view")
     spawn = args.output is None and has_display()
-    out = args.output or str(Path(args.log).with_suffix(".rrd"))
+    log = Path(args.log)  # a bag folder such as run.part2 keeps its whole name: run.part2.rrd
+    out = args.output or str(log.with_name(log.name + ".rrd") if log.is_dir() else log.with_suffix(".rrd"))
     n = convert(args.log, None if spawn else out, spawn)
     print(f"{n} messages sent to the Rerun viewer" if spawn else f"{n} messages written to {out}")
     return 0

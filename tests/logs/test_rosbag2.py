@@ -190,3 +190,13 @@ def test_last_takes_bag_folders_and_counts_ours_once(tmp_path):
     _twist_bag(tmp_path / "robot", StoragePlugin.MCAP)
     os.utime(tmp_path / "robot", ns=(T0_NS * 2, T0_NS * 2))
     assert newest_recording(tmp_path).name == "robot"
+
+
+def test_a_killed_recorders_bag_folder_is_recovered_without_metadata_yaml(tmp_path):
+    w = LogWriter(str(tmp_path / "cut.mcap"))
+    for k in range(5):
+        w.write("odom", odom_bytes(k * 0.1), T0_NS + k)
+    w.flush()  # and never finished: no summary, no metadata.yaml
+    assert not (tmp_path / "cut" / "metadata.yaml").exists()
+    log = read_log(tmp_path / "cut")
+    assert log.recovered and len(log.of("odom")) == 5 and "recovered 5 messages" in log.note
