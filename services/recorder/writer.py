@@ -111,6 +111,13 @@ def bag_layout(output: str) -> tuple[Path, Path]:
     return out / f"{out.name}_0.mcap", out
 
 
+def recording_paths(output: str | os.PathLike) -> list[Path]:
+    """Everything a recording written to `output` occupies (the MCAP, the bag folder, the
+    sidecar), for whoever moves or deletes a run: the folder's hard link keeps the bytes alive."""
+    mcap_path, folder = bag_layout(os.fspath(output))
+    return [p for p in dict.fromkeys((mcap_path, folder, sidecar_path(mcap_path))) if p.exists()]
+
+
 def sidecar_path(mcap_path: str | os.PathLike) -> Path:
     p = Path(mcap_path)
     return p.with_name(p.stem + SIDECAR_SUFFIX)

@@ -200,3 +200,10 @@ def test_a_killed_recorders_bag_folder_is_recovered_without_metadata_yaml(tmp_pa
     assert not (tmp_path / "cut" / "metadata.yaml").exists()
     log = read_log(tmp_path / "cut")
     assert log.recovered and len(log.of("odom")) == 5 and "recovered 5 messages" in log.note
+
+
+def test_recording_paths_name_everything_a_run_leaves(tmp_path):
+    from wolfnav.recorder.writer import recording_paths
+
+    small_log(str(tmp_path / "run.mcap"))
+    assert [p.name for p in recording_paths(tmp_path / "run.mcap")] == ["run.mcap", "run", "run.undecoded.jsonl"]
