@@ -44,6 +44,7 @@ import numpy as np
 from wolfnav.bench.report import Progress, print_table, write_json
 from wolfnav.bench.runs import RunSpec, run_one
 from wolfnav.errors import InputError
+from wolfnav.recorder.writer import recording_paths
 
 METHODS = {  # name -> (planner, controller, extra run flags)
     "gsgwo+idwa": ("gsgwo", "idwa", ()),
@@ -164,16 +165,17 @@ def run_and_judge(task: dict) -> dict:
         row.update(outcome="error", success=False, error=(
             f"recording incomplete: it ends at t = {verdict['sim_end_s']:.1f} s, "
             f"{verdict['distance_to_goal_m'] or 0:.2f} m from the goal, where the launcher saw the goal reached"))
+    # the MCAP, its bag folder (a hard link to the same bytes) and any sidecar go together
+    parts = recording_paths(record) + ([services] if services.exists() else [])
     if row["success"] and not task["keep_logs"]:
-        record.unlink(missing_ok=True)
-        shutil.rmtree(services, ignore_errors=True)
+        for p in parts:
+            shutil.rmtree(p, ignore_errors=True) if p.is_dir() else p.unlink(missing_ok=True)
     elif not row["success"]:
         failures = Path(task["failures"])
         failures.mkdir(parents=True, exist_ok=True)
         kept = failures / record.name
-        shutil.move(str(record), kept)
-        if services.exists():
-            shutil.move(str(services), failures / services.name)
+        for p in parts:
+            shutil.move(str(p), failures / p.name)
         row["log"] = str(kept)
         row["what"] = f"machinery error: {row['error']}" if "error" in row else describe(verdict)
         try:
