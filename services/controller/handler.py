@@ -32,7 +32,13 @@ first tick deterministic (the sim republishes scan(0) until the first plan, then
 and any cmd_vel stamped 0 closes it): a scan that finds no plan or no goal is held
 (`waiting_plan`) and stepped as soon as they arrive (`plan_timeout()` answers it with no_plan
 when the node gives up), and a scan with the stamp of the last computed step gets that same
-answer again without a second core step. Without lockstep nothing is held.
+answer again without a second core step. A scan is held only while a plan is on its way
+(`plan_expected`: before the first plan, and after a goal_pose that moved the goal); a planner
+failure status or one timeout ends that, and until the next plan or new goal every scan is
+answered at once with the no_plan zero, so a goal the planner cannot serve never holds lockstep
+time (issue 18 item 3). `plan_expected_first` tells the node which bound applies: the first plan
+may take long (the sim is not running yet), a later one must come within the sim's tick timeout.
+Without lockstep nothing is held.
 """
 from __future__ import annotations
 
@@ -54,6 +60,8 @@ ControllerStatus = msg_class("wolfnav_msgs/msg/ControllerStatus")
 ODOM_BUFFER = 64  # odoms kept by stamp: 1.3 s at 50 Hz, far more than a scan period
 PLAN_GOAL_TOLERANCE_M = 1e-3  # a plan "ends at the goal" when its last node is this close to it
 NOT_COMPUTED = -1.0  # xi and min_obs_m when the step did not compute them (the wire takes no NaN/inf)
+# planner/status values after which a plan still comes for the same goal (the rest are failures)
+PLAN_COMING_STATUSES = {"ok", "no_map", "no_pose", "declined"}
 
 Outgoing = list[tuple[str, Any]]
 
@@ -71,6 +79,8 @@ class ControllerHandler:
         self._answer = None  # the planner/status answering it, once here
         self._plan_ns = -1  # header stamp of the last plan received
         self.waiting_plan = None  # lockstep: the scan held until plan and goal are in
+        self.plan_expected = True  # lockstep: a plan is on its way, so a scan without one may wait
+        self._plans = 0  # plans received
         self._answered: tuple[int, Outgoing] | None = None  # lockstep: (stamp ns, answer) of the last step
         self.config = controller.config
         self.odoms: OrderedDict[int, Any] = OrderedDict()  # stamp ns -> Odometry, arrival order
@@ -109,18 +119,31 @@ class ControllerHandler:
         xy = m.path_xy(msg)
         self.plan_xy = xy if len(xy) >= 2 else None  # a one-point path is no route
         self._plan_ns = m.to_ns(msg.header.stamp)
+        self._plans += 1
+        self.plan_expected = True  # the held scan, if any, is stepped on it (handle) or held again
 
     def on_planner_status(self, msg) -> Outgoing:
-        """The planner's answer to a replan request: releases the held cmd_vel when it is the one."""
+        """The planner's answer to a replan request: releases the held cmd_vel when it is the one.
+        A failure (goal_occupied, unreachable, ...) means no plan is coming: a held scan is answered."""
         if self.awaiting_replan is not None and m.to_ns(msg.header.stamp) == m.to_ns(self.awaiting_replan):
             self._answer = msg
-        return self._release_if_answered()
+        out = self._release_if_answered()
+        if msg.status not in PLAN_COMING_STATUSES:
+            self.plan_expected = False
+            out += self.plan_timeout()
+        return out
+
+    @property
+    def plan_expected_first(self) -> bool:
+        """Whether the plan awaited is the run's first (lockstep time has not started)."""
+        return self._plans == 0
 
     def plan_timeout(self) -> Outgoing:
         """The node waited long enough for a plan: answer the held scan as without lockstep."""
         if self.waiting_plan is None:
             return []
         held, self.waiting_plan = self.waiting_plan, None
+        self.plan_expected = False  # not again until a new goal or plan: each scan answered at once
         return self._step(held, hold=False)
 
     def replan_timeout(self) -> Outgoing:
@@ -147,7 +170,10 @@ class ControllerHandler:
 
     def on_goal(self, msg) -> None:
         x, y, _ = m.pose_xyyaw(msg)
-        self.goal = (float(x), float(y))
+        goal = (float(x), float(y))
+        if goal != self.goal:
+            self.plan_expected = True  # the planner answers a new goal with a plan or a failure
+        self.goal = goal
 
     def has_odom_at(self, stamp) -> bool:
         """Whether the odom of exactly this stamp (a builtin_interfaces/Time) is buffered."""
@@ -171,7 +197,7 @@ class ControllerHandler:
             return list(self._answered[1])  # the same scan again (t = 0 republished): the same answer
         odom = self.odoms.get(ns, self.latest_odom)
         why = self._refuse(msg, odom)
-        if why and hold and self.lockstep and why[0] in (Status.NO_PLAN.value, "no_goal"):
+        if why and hold and self.lockstep and self.plan_expected and why[0] in (Status.NO_PLAN.value, "no_goal"):
             self.waiting_plan = msg  # lockstep time starts with the first plan: it is on its way
             return []
         if why:

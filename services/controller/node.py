@@ -1,14 +1,17 @@
 """`wolfnav controller`: the local controller as a bus service (a thin node over ControllerHandler).
 
 Subscribes scan, odom, plan, goal_pose, planner/status; answers every scan on cmd_vel, local_plan
-and controller/status. All logic is in services/controller/handler.py; this loop only adds two
-bounded waits, handling other events meanwhile (scans queue behind):
+and controller/status. All logic is in services/controller/handler.py; this loop only adds
+bounded waits, handling other events meanwhile (a scan that arrives meanwhile waits behind; only
+the newest is kept, an older one could only be answered too late):
 - pairing: a scan whose odom (same stamp) has not arrived yet waits up to ODOM_WAIT_S of wall time
   for it (LOCKSTEP_ODOM_WAIT_S with --lockstep, where it is certainly coming), then goes ahead with
   the latest odom;
 - with --lockstep, the replan handshake: a step that asks for a replan has published its status;
   its cmd_vel waits up to REPLAN_WAIT_S for the planner's answer (handler.awaiting_replan);
-- with --lockstep, a scan without plan or goal waits up to PLAN_WAIT_S for them (handler.waiting_plan).
+- with --lockstep, a scan without plan or goal waits for them while one is on its way
+  (handler.waiting_plan): up to PLAN_WAIT_S for the first plan (the sim's time has not started),
+  up to NEW_PLAN_WAIT_S for a later one (below the sim's tick timeout, so the tick is answered).
 """
 from __future__ import annotations
 
@@ -31,7 +34,9 @@ LOCKSTEP_ODOM_WAIT_S = 1.0  # the same in lockstep: the sim sent odom(t) before 
 # Wall time a held cmd_vel waits for the planner's answer. Below the sim's lockstep timeout (2 s),
 # so that even a slow answer closes the tick it belongs to; a plan takes ~0.05-0.6 s.
 REPLAN_WAIT_S = 1.5
-PLAN_WAIT_S = 10.0  # lockstep: a scan without plan or goal waits this long for them (the sim does too)
+PLAN_WAIT_S = 10.0  # lockstep: a scan without plan or goal waits this long for the first plan (the sim does too)
+NEW_PLAN_WAIT_S = REPLAN_WAIT_S  # lockstep: the same for the plan of a new goal, while the sim's tick waits
+LATER_SCANS = 1  # scans kept while an earlier one waits: the newest wins
 
 
 def add_variant_arguments(p: argparse.ArgumentParser) -> None:
@@ -105,7 +110,7 @@ def serve(node: Node, handler: ControllerHandler, odom_wait_s: float | None = No
         for key, msg in msgs:
             pubs[key].put(msg)
 
-    later: deque[Event] = deque()  # scans that arrived while an earlier one waited
+    later: deque[Event] = deque(maxlen=LATER_SCANS)  # scans that arrived while an earlier one waited
     while not node.stop.is_set():
         event = later.popleft() if later else node.next_event(timeout_s=0.5)
         if event is None:
@@ -114,7 +119,8 @@ def serve(node: Node, handler: ControllerHandler, odom_wait_s: float | None = No
             _wait(node, handler, lambda: handler.has_odom_at(event.msg.header.stamp), later, odom_wait_s, publish)
         publish(handler.handle(event.key, event.msg))
         if handler.waiting_plan is not None:  # lockstep: the first plan is on its way
-            if not _wait(node, handler, lambda: handler.waiting_plan is None, later, PLAN_WAIT_S, publish):
+            wait_s = PLAN_WAIT_S if handler.plan_expected_first else NEW_PLAN_WAIT_S
+            if not _wait(node, handler, lambda: handler.waiting_plan is None, later, wait_s, publish):
                 publish(handler.plan_timeout())
         if handler.awaiting_replan is not None:  # lockstep: the status went out, the cmd_vel waits
             if not _wait(node, handler, lambda: handler.awaiting_replan is None, later, replan_wait_s, publish):

@@ -311,3 +311,42 @@ def test_lockstep_scan_without_a_plan_waits_for_it_and_a_repeated_stamp_gets_the
     out = outputs(h2.plan_timeout())
     assert out["controller/status"].status == "no_plan" and out["cmd_vel"].twist.linear.x == 0.0
     assert h2.plan_timeout() == []
+
+
+def lockstep_driving(plan_xy) -> ControllerHandler:
+    """A lockstep handler past its first plan, at the start pose."""
+    h = ControllerHandler(make_controller("idwa", ControllerConfig()), lockstep=True)
+    h.handle("goal_pose", m.pose_stamped(0.0, *GOAL))
+    h.handle("plan", m.path(0.0, plan_xy))
+    return h
+
+
+def scan_at(h, t: float):
+    h.handle("odom", odom_msg(t, start_pose()))
+    return scan_msg(Sim(SCENARIO), t)
+
+
+def test_lockstep_goal_the_planner_cannot_serve_holds_one_scan_then_every_scan_is_answered(plan_xy):
+    # issue 18 item 3: a goal_pose off the plan's end used to hold every scan for the first-plan wait
+    h = lockstep_driving(plan_xy)
+    h.handle("goal_pose", m.pose_stamped(0.5, 3.0, 3.0))  # moved: its plan (or failure) is on the way
+    held = scan_at(h, 0.6)
+    assert h.handle("scan", held) == [] and h.waiting_plan is held and not h.plan_expected_first
+    out = dict(h.handle("planner/status", planner_status(0.5, "goal_occupied")))  # none will come
+    assert out["controller/status"].status == "no_plan" and out["cmd_vel"].twist.linear.x == 0.0
+    assert stamp(out["cmd_vel"]) == (0, 600_000_000) and h.waiting_plan is None
+    for t in (0.7, 0.8):  # no plan for this goal: each scan is answered at once with the no_plan zero
+        out = outputs(h.handle("scan", scan_at(h, t)))
+        assert out["controller/status"].status == "no_plan" and out["cmd_vel"].twist.angular.z == 0.0
+    h.handle("goal_pose", m.pose_stamped(0.9, *GOAL))  # back to the plan's goal: driving again
+    assert outputs(h.handle("scan", scan_at(h, 1.0)))["controller/status"].status == "ok"
+
+
+def test_lockstep_after_one_plan_timeout_no_scan_is_held_until_a_new_goal_or_plan(plan_xy):
+    h = lockstep_driving(plan_xy)
+    h.handle("goal_pose", m.pose_stamped(0.5, 3.0, 3.0))
+    assert h.handle("scan", scan_at(h, 0.6)) == []
+    assert outputs(h.plan_timeout())["controller/status"].status == "no_plan"  # the node gave up once
+    assert outputs(h.handle("scan", scan_at(h, 0.7)))["controller/status"].status == "no_plan"
+    h.handle("goal_pose", m.pose_stamped(0.75, 3.5, 3.0))  # another new goal: worth one wait again
+    assert h.handle("scan", scan_at(h, 0.8)) == [] and h.waiting_plan is not None
