@@ -52,6 +52,7 @@ def stop_process_group(proc: subprocess.Popen, timeout_s: float = 10.0) -> int:
     `ask_for_stacks`, then SIGKILL its group. Its exit code."""
     if proc.poll() is None:
         _send(os.killpg, proc.pid, signal.SIGINT)
+        _send(os.killpg, proc.pid, signal.SIGCONT)  # a stopped (SIGSTOP) group acts on the SIGINT at once
         try:
             proc.wait(timeout_s)
         except subprocess.TimeoutExpired:

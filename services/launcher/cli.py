@@ -282,6 +282,7 @@ def main(args: argparse.Namespace) -> int:
             progress.show("  |  ".join(mo.progress_line() for mo in monitors))
             now = time.monotonic()
             for r in robots:
+                r.monitor.check_stall(now)
                 if not r.monitor.outcome.done and now - r.last_status_wall > STALL_TIMEOUT_S:
                     r.monitor.finish(False, f"no sim/status for {STALL_TIMEOUT_S:g} s of wall time")
             for s in services:

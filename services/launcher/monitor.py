@@ -1,5 +1,12 @@
 """The run's referee, pure: fed sim/status, odom, planner/status and controller/status messages,
-it says how the run stands and when it is over. No zenoh, no clocks but the stamps.
+it says how the run stands and when it is over. No zenoh, no clocks but the stamps, and the wall
+time the launcher hands to check_stall.
+
+Stall: sim time must advance. A sim/status whose stamp is later than the last one is progress,
+unless its lockstep_misses grew (a tick that got no cmd_vel only advances time by timing out, so a
+lockstep run whose controller is gone or stopped crawls on at one tick per timeout). When no
+progress came for STALL_WALL_S of wall time, the run ends as failed with the reason: sim time not
+started (no plan reached the sim), stuck at a time, or ticks unanswered.
 """
 from __future__ import annotations
 
@@ -10,6 +17,9 @@ from wolfnav.schemas.messages import odom_state, to_sec
 
 # Planner statuses that mean no plan can ever come for this goal.
 FATAL_PLAN_STATUSES = {"start_occupied", "goal_occupied", "unreachable", "no_feasible_path"}
+# Wall seconds without sim-time progress before a run counts as stalled: far above a healthy
+# lockstep tick (ms to the 2 s tick timeout) and a restarted controller's start-up.
+STALL_WALL_S = 20.0
 
 
 @dataclass
@@ -39,7 +49,14 @@ class RunMonitor:
     planner_reason: str = ""
     plans: int = 0
     controller_status: str = ""
+    stall_wall_s: float = STALL_WALL_S
+    lockstep_misses: int = 0
+    progress: int = 0  # sim/status messages that moved sim time on (see the module docstring)
     outcome: Outcome = field(default_factory=Outcome)
+    _seen_progress: int = -1  # progress at the last check_stall
+    _progress_wall: float = 0.0  # wall time [s] of the last check_stall that saw progress
+    _misses_at_progress: int = 0
+    _t_at_progress: float = 0.0
 
     def on_odom(self, msg) -> None:
         x, y, _, v, _ = odom_state(msg)
@@ -48,7 +65,11 @@ class RunMonitor:
         self.x, self.y, self.v = x, y, v
 
     def on_sim_status(self, msg) -> None:
-        self.t = to_sec(msg.header.stamp)
+        t = to_sec(msg.header.stamp)
+        if t > self.t and msg.lockstep_misses <= self.lockstep_misses:
+            self.progress += 1
+        self.lockstep_misses = max(self.lockstep_misses, msg.lockstep_misses)
+        self.t = t
         if msg.running and self.t_start is None:
             self.t_start = self.t
         if msg.running:
@@ -73,6 +94,28 @@ class RunMonitor:
 
     def on_controller_status(self, msg) -> None:
         self.controller_status = msg.status
+
+    def check_stall(self, wall_s: float) -> None:
+        """Called by the launcher's loop with its monotonic clock: ends a run whose sim time has
+        made no progress for stall_wall_s."""
+        if self.progress != self._seen_progress:
+            self._seen_progress, self._progress_wall = self.progress, wall_s
+            self._misses_at_progress, self._t_at_progress = self.lockstep_misses, self.t
+            return
+        waited = wall_s - self._progress_wall
+        if waited <= self.stall_wall_s or self.outcome.done:
+            return
+        missed = self.lockstep_misses - self._misses_at_progress
+        if self.t_start is None:
+            why = (f"sim time did not start in {waited:.0f} s of wall time (no plan reached the sim; "
+                   f"planner {self.planner_status or 'silent'})")
+        elif missed:
+            why = (f"lockstep ticks unanswered for {waited:.0f} s of wall time ({missed} missed from "
+                   f"t = {self._t_at_progress:.2f} s to {self.t:.2f} s: no cmd_vel from the controller, "
+                   f"last status {self.controller_status or 'none'})")
+        else:
+            why = f"sim time stuck at t = {self.t:.2f} s for {waited:.0f} s of wall time"
+        self.finish(False, "stalled: " + why)
 
     def finish(self, reached: bool, reason: str) -> None:
         if not self.outcome.done:
