@@ -6,10 +6,12 @@
     log.decoded("odom")                        # [(Message, decoded msg)] of one key
 
 A finished file is read through its summary and index (`mcap.reader.make_reader`). A file without
-them (the recorder was killed, the disk filled up) is read as a stream from the start: every
-complete chunk is kept and reading stops at the first record cut short; `recovered` says so and
-`note` is the one line a CLI prints on stderr. Messages come in log_time order (the order the
-recorder received them; equal times keep file order).
+them (the recorder was killed, the disk filled up), or whose indexed read fails (a corrupt
+chunk), is read as a stream from the start: every chunk that decompresses and passes its CRC is
+kept, a corrupt one is skipped and counted, and reading stops at the first record cut short;
+`recovered` says so and `note` is the one line a CLI prints on stderr. A file from which not one
+message can be read is an InputError (exit 2) naming the reason. Messages come in log_time order
+(the order the recorder received them; equal times keep file order).
 """
 from __future__ import annotations
 
@@ -17,10 +19,9 @@ import os
 from dataclasses import dataclass, field
 from typing import Any, Iterable
 
-from mcap.exceptions import McapError
 from mcap.reader import make_reader
-from mcap.records import Channel, Message as McapMessage, Metadata, Schema
-from mcap.stream_reader import StreamReader
+from mcap.records import Channel, Chunk, Header, Message as McapMessage, Metadata, Schema
+from mcap.stream_reader import StreamReader, breakup_chunk
 
 from wolfnav.schemas import codec
 from wolfnav.errors import InputError
@@ -49,6 +50,7 @@ class Log:
     profile: str = ""
     recovered: bool = False
     note: str = ""
+    problem: str = ""  # why a recovered file could not be read whole
 
     @property
     def namespace(self) -> str:
@@ -109,6 +111,8 @@ def read_log(path: str | os.PathLike, keys: Iterable[str] | None = None) -> Log:
     log = _read_indexed(path)
     if log is None:
         log = _read_stream(path)
+        if not log.messages:
+            raise InputError(f"no message could be read: {log.problem}", source=path)
     if wanted is not None:
         log.messages = [m for m in log.messages if m.key in wanted]
     log.messages.sort(key=lambda m: m.log_time_ns)  # stable: equal times keep file order
@@ -130,8 +134,8 @@ def _read_indexed(path: str) -> Log | None:
                     messages.append(m)
             metadata = {md.name: dict(md.metadata) for md in reader.iter_metadata()}
             return Log(path, messages, metadata, header.profile)
-    except (McapError, EOFError, ValueError, OSError, KeyError, IndexError, AssertionError):
-        return None  # a damaged summary: the stream read below gets what can be got
+    except Exception:  # noqa: BLE001  a damaged summary or chunk (ZstdError, CRC, ...): the
+        return None  # stream read below gets what can be got, chunk by chunk
 
 
 def _read_stream(path: str) -> Log:
@@ -139,29 +143,48 @@ def _read_stream(path: str) -> Log:
     schemas: dict[int, Schema] = {}
     messages: list[Message] = []
     metadata: dict[str, dict[str, str]] = {}
-    profile = ""
+    profile, header_seen, chunks, bad = "", False, 0, []
     problem = "the file has no summary or index"
+
+    def take(rec) -> None:
+        if isinstance(rec, Schema):
+            schemas[rec.id] = rec
+        elif isinstance(rec, Channel):
+            channels[rec.id] = rec
+        elif isinstance(rec, McapMessage):
+            m = _message(channels, schemas, rec)
+            if m is not None:
+                messages.append(m)
+        elif isinstance(rec, Metadata):
+            metadata[rec.name] = dict(rec.metadata)
+
     with open(path, "rb") as f:
         try:
-            for rec in StreamReader(f, record_size_limit=1 << 30).records:
-                kind = type(rec).__name__
-                if isinstance(rec, Schema):
-                    schemas[rec.id] = rec
-                elif isinstance(rec, Channel):
-                    channels[rec.id] = rec
-                elif isinstance(rec, McapMessage):
-                    m = _message(channels, schemas, rec)
-                    if m is not None:
-                        messages.append(m)
-                elif isinstance(rec, Metadata):
-                    metadata[rec.name] = dict(rec.metadata)
-                elif kind == "Header":
-                    profile = rec.profile
-        except Exception as exc:  # a record cut short: stop there, keep what came before
-            problem = f"it ends in a truncated record ({type(exc).__name__})"
-    note = (f"{path}: recovered {len(messages)} messages by a streaming read; {problem} "
-            f"(was the recorder killed?)")
+            # Chunks come out whole, so that one that does not decompress costs only its own messages.
+            for rec in StreamReader(f, emit_chunks=True, record_size_limit=1 << 30).records:
+                if isinstance(rec, Header):
+                    profile, header_seen = rec.profile, True
+                elif isinstance(rec, Chunk):
+                    chunks += 1
+                    try:
+                        inner = breakup_chunk(rec, validate_crc=True)
+                    except Exception as exc:  # noqa: BLE001  corrupt data, bad CRC, unknown compression
+                        bad.append(f"chunk {chunks} ({type(exc).__name__}: {exc})")
+                        continue
+                    for r in inner:
+                        take(r)
+                else:
+                    take(rec)
+        except Exception as exc:  # noqa: BLE001  a record cut short: stop there, keep what came before
+            problem = (f"it ends in a truncated record ({type(exc).__name__})" if header_seen
+                       else "it holds nothing readable after the MCAP magic (no header record)")
+    if bad:
+        problem = f"{len(bad)} of {chunks} chunks unreadable, their messages lost: {bad[0]}"
+        if len(bad) > 1:
+            problem += f" and {len(bad) - 1} more"
+    why = "" if bad else " (was the recorder killed?)"
+    note = f"{path}: recovered {len(messages)} messages by a streaming read; {problem}{why}"
     if messages:
         last = max(m.log_time_ns for m in messages)
         note += f"; last log_time {last} ns"
-    return Log(path, messages, metadata, profile, recovered=True, note=note)
+    return Log(path, messages, metadata, profile, recovered=True, note=note, problem=problem)
