@@ -17,6 +17,9 @@ from wolfnav.world.model import Obstacle, Scenario
 
 OCCUPIED = 100
 FREE = 0
+# Cells a grid may have: 5000 x 5000 is 250 m x 250 m at 0.05 m. The planner keeps several
+# float64 layers of this size (costs, distances), so 25 M cells already take about 1 GB.
+MAX_GRID_CELLS = 25_000_000
 
 
 def obstacle_mask(obstacle: Obstacle, xs: np.ndarray, ys: np.ndarray) -> np.ndarray:
@@ -45,6 +48,10 @@ def rasterize(scenario: Scenario, resolution_m: float = 0.05) -> Grid:
     if width < 3 or height < 3:
         raise InputError(f"bounds {scenario.bounds} give a {width} x {height} grid at {resolution_m} m",
                          source=scenario.source, field="world.bounds")
+    if width * height > MAX_GRID_CELLS:  # checked before allocating: ±1e6 m bounds asked for 1.4 PiB
+        raise InputError(f"bounds {scenario.bounds} give a {width} x {height} grid at {resolution_m:g} m, "
+                         f"more than the {MAX_GRID_CELLS:,} cells a map may have (250 m x 250 m at 0.05 m); "
+                         f"use smaller bounds or a coarser resolution", source=scenario.source, field="world.bounds")
     data = np.full((height, width), FREE, dtype=np.int8)
     xs = xmin + (np.arange(width) + 0.5) * resolution_m
     ys = ymin + (np.arange(height) + 0.5) * resolution_m

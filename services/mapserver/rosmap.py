@@ -67,10 +67,18 @@ def read_pgm(path: Path) -> np.ndarray:
     if magic not in (b"P5", b"P2") or width <= 0 or height <= 0 or not 0 < maxval < 65536:
         raise InputError(f"not a PGM image (magic {magic!r}, {width}x{height}, maxval {maxval})", source=str(path))
     if magic == b"P2":
-        values = np.array(raw[pos:].split(), dtype=np.int64)
+        words = raw[pos:].split()
+        bad = next((i for i, w in enumerate(words) if not w.isdigit()), None)
+        if bad is not None:
+            raise InputError(f"pixel {bad}: {words[bad][:20]!r} is not a whole number >= 0", source=str(path))
+        values = np.array([int(w) for w in words], dtype=np.int64)
+        if values.size and values.max() > maxval:
+            i = int(np.argmax(values > maxval))
+            raise InputError(f"pixel {i}: {values[i]} is above maxval {maxval}", source=str(path))
     else:
         dtype = np.dtype(">u2") if maxval > 255 else np.dtype("u1")
-        values = np.frombuffer(raw, dtype=dtype, count=-1, offset=pos + 1)
+        data = raw[pos + 1:]  # one whitespace byte ends the header
+        values = np.frombuffer(data[: len(data) - len(data) % dtype.itemsize], dtype=dtype)
     if values.size < width * height:
         raise InputError(f"image data too short: {values.size} of {width * height} pixels", source=str(path))
     img = values[: width * height].reshape(height, width).astype(np.float64)

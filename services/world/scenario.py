@@ -113,6 +113,8 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
         raise InputError(f"cannot read: {exc.strerror}", source=src) from None
     except tomllib.TOMLDecodeError as exc:
         raise InputError(f"not valid TOML: {exc}", source=src) from None
+    except UnicodeDecodeError as exc:  # tomllib decodes the bytes itself: a binary file ends here
+        raise InputError(f"not a TOML text file (no UTF-8 at byte {exc.start})", source=src) from None
     return parse_scenario(doc, source=src, default_name=path.stem)
 
 
