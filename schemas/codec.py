@@ -58,8 +58,26 @@ def msg_class(typename: str) -> type:
         raise KeyError(f"unknown message type {typename!r}") from None
 
 
+class Preencoded:
+    """A message whose CDR bytes were written directly (sim/obstacles of a large world): `encode`
+    passes the bytes on as they are; reading a field decodes them once, for in-process readers."""
+
+    def __init__(self, typename: str, payload: bytes):
+        self.typename, self.payload = typename, payload
+        self._msg = None
+
+    def __getattr__(self, name: str) -> Any:
+        if name.startswith("_"):
+            raise AttributeError(name)
+        if self._msg is None:
+            self._msg = decode(self.typename, self.payload, check_finite=False)
+        return getattr(self._msg, name)
+
+
 def encode(typename: str, msg: Any) -> bytes:
     """Message -> CDR little-endian bytes with the encapsulation header."""
+    if isinstance(msg, Preencoded) and msg.typename == typename:
+        return msg.payload
     return bytes(TYPESTORE.serialize_cdr(msg, typename, little_endian=True))
 
 

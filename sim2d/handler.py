@@ -33,7 +33,8 @@ import math
 import numpy as np
 
 from wolfnav.schemas import messages as m
-from wolfnav.schemas.codec import msg_class
+from wolfnav.schemas.codec import Preencoded, msg_class
+from wolfnav.sim2d.obstacle_markers import ObstacleMarkers
 from wolfnav.sim2d.world import Sim
 
 SimStatus = msg_class("wolfnav_msgs/msg/SimStatus")
@@ -72,6 +73,7 @@ class SimHandler:
         self.goal = tuple(sim.scenario.robot.goal)  # a goal_pose replaces the scenario's
         self._collisions_seen = 0
         self._scan_cache: tuple[int, np.ndarray] | None = None
+        self._markers: ObstacleMarkers | None = None  # built on first use: it reads the codec
 
     # --- inputs -------------------------------------------------------------------------------
     def on_message(self, key: str, msg) -> list:
@@ -200,12 +202,12 @@ class SimHandler:
                             lid.range_min_m, lid.range_max_m, lid.scan_period_s)
 
     def obstacles_msg(self):
-        t = self.sim.t
-        markers = []
-        for o in self.sim.obstacle_states():
-            sx, sy = (2.0 * o.dims[0],) * 2 if o.kind == "circle" else o.dims
-            markers.append(m.marker(t, o.index, o.kind, o.x, o.y, o.angle, sx, sy))
-        return m.marker_array(markers)
+        """Ground truth of every obstacle (sim/obstacles), its bytes written with numpy
+        (wolfnav.sim2d.obstacle_markers: a 100,000-obstacle world took 8 s a message the codec's way)."""
+        if self._markers is None:
+            self._markers = ObstacleMarkers(self.sim.scenario.obstacles)
+        payload = self._markers.payload(self.sim.t, self.sim.positions())
+        return Preencoded("visualization_msgs/msg/MarkerArray", payload)
 
     def status_msg(self):
         sim = self.sim

@@ -18,7 +18,7 @@ from wolfnav import topics
 from wolfnav.schemas import codec
 from wolfnav.schemas import messages as m
 from wolfnav.schemas.messages import to_sec
-from wolfnav.sim2d.scenario import load_scenario
+from wolfnav.world.scenario import load_scenario
 from tests.procs import spawn, stop
 
 pytestmark = pytest.mark.process

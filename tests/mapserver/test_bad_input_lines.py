@@ -10,7 +10,7 @@ import pytest
 from wolfnav.errors import InputError
 from wolfnav.mapserver.raster import rasterize
 from wolfnav.mapserver.rosmap import load_map
-from wolfnav.sim2d.scenario import load_scenario, scenario_path
+from wolfnav.world.scenario import load_scenario, scenario_path
 from tests.procs import REPO, wolfnav_cmd
 
 YAML = "image: m.pgm\nresolution: 0.05\norigin: [0, 0, 0]\noccupied_thresh: 0.65\nfree_thresh: 0.2\n"

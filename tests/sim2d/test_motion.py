@@ -106,6 +106,9 @@ def test_sim_reports_obstacles_where_the_contract_puts_them(scenario_factory):
     assert (states[1].x, states[1].y) == pytest.approx((2.0, 2.0), abs=1e-12)  # 4 m: at the far end
     assert states[1].dims == (0.3,)
     assert (states[2].x, states[2].y) == (0.0, -3.0)
-    # The pymunk bodies are where the analytic motion says.
+    # pymunk's bodies are where the analytic motion says wherever they could touch the robot; one
+    # that never came within reach of it is not moved (contacts are all pymunk is asked about)
     bodies = [b for _, b in sim.world._moving]
+    assert tuple(bodies[0].position) == (3.0, 3.0)
+    sim.world.update(sim.t, (0.0, 2.5, 0.0), xy=sim.positions())  # a robot right beside it
     assert tuple(bodies[0].position) == pytest.approx((0.0, 3.0), abs=1e-12)
