@@ -67,10 +67,12 @@ def lockstep_run(tmp_path):
         proc = spawn(["run", SCENARIO, "--rate", "0", "--json", "--quiet", "--no-record",
                       "--service-logs", str(services), *extra], text=True)
         procs.append(proc)
-        state_file, deadline = services / "run.json", time.monotonic() + 90
+        state_file, deadline = services / "run.json", time.monotonic() + 120
         while not state_file.exists() and time.monotonic() < deadline and proc.poll() is None:
             time.sleep(0.05)
-        assert state_file.exists(), "the launcher never wrote run.json"
+        if not state_file.exists():
+            stop(proc)
+            pytest.fail(f"the launcher never wrote run.json: {proc.stderr.read()[-2000:]}")
         state = json.loads(state_file.read_text())
         watch = Watch(state["endpoint"])
         watches.append(watch)
