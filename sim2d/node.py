@@ -7,7 +7,10 @@ paces the 0.01 s physics steps against the wall clock:
     --rate R > 0   step k runs at wall time start + k · 0.01 / R; if the node falls more than
                    LAG_S behind it logs once and re-bases (as fast as it can, no catch-up burst)
     --rate 0       lockstep: no pacing; each control tick waits up to --lockstep-timeout wall
-                   seconds for its cmd_vel (the protocol is in sim2d/handler.py)
+                   seconds for its cmd_vel (the protocol is in sim2d/handler.py). Before the
+                   first plan it idles without bound, republishing t = 0 (a sim alone waits for
+                   its planner); `wolfnav run` ends a run whose time does not start or stops
+                   (wolfnav.launcher.monitor's stall rule)
 """
 from __future__ import annotations
 
