@@ -156,7 +156,7 @@ class PathCost:
     def __init__(self, field: ClearanceField, start, goal, inflation_m: float,
                  step_m: float | None = None, weights: PathCostWeights = PathCostWeights(),
                  offset: np.ndarray | None = None, frame: np.ndarray | None = None, lookup: str = "cell",
-                 jit: bool | None = None):
+                 jit: bool | None = None, soft: np.ndarray | None = None):
         if lookup not in ("cell", "table"):
             raise ValueError(f"unknown lookup {lookup!r}; choose cell or table")
         self.lookup = lookup
@@ -169,6 +169,11 @@ class PathCost:
         self.inflation_m = float(inflation_m)
         self.step_m = float(step_m) if step_m else 0.5 * field.resolution_m
         self.weights = weights
+        # soft: per-cell cost per metre (wolfnav.costmap's soft zone), paid by every sample on top of
+        # the length; inflation_m is then the lethal radius. None: the paper's cost, unchanged
+        self.soft = None if soft is None else np.ascontiguousarray(soft, dtype=np.float64)
+        if self.soft is not None and (lookup != "cell" or self.soft.shape != field.shape):
+            raise ValueError("soft costs need lookup='cell' and the clearance field's shape")
         self.flag = weights.flag_per_m * max(float(np.linalg.norm(self.goal - self.start)), field.resolution_m)
 
     def points(self, X: np.ndarray) -> np.ndarray:
@@ -196,6 +201,10 @@ class PathCost:
         return P.reshape(len(P), -1)
 
     def measure(self, P: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """(length, integral of depth, length inside, samples inside) of `measure_all`."""
+        return self.measure_all(P)[:4]
+
+    def measure_all(self, P: np.ndarray) -> tuple[np.ndarray, ...]:
         """Polylines (N, M, 2) -> (length, integral of depth, length inside, samples inside), each (N,).
 
         lookup="cell" (the default): `_measure_cells`, the nearest cell's clearance. lookup="table":
@@ -240,7 +249,7 @@ class PathCost:
         pen = np.einsum("ijk,ij->i", depth, ds)
         in_len = np.einsum("ijk,ij->i", inside.astype(float), ds)
         in_count = inside.reshape(n, -1).sum(axis=1)
-        return length, pen, in_len, in_count
+        return length, pen, in_len, in_count, np.zeros(n)
 
     def _measure_cells(self, P: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """`measure` with lookup="cell": the clearance of the cell a sample falls in (nearest cell).
@@ -273,25 +282,32 @@ class PathCost:
         pen = np.bincount(owner, weights=depth * ds, minlength=n)
         in_len = np.bincount(owner, weights=ds, minlength=n)
         in_count = np.bincount(owner, minlength=n)
-        return length, pen, in_len, in_count
+        if self.soft is None:
+            return length, pen, in_len, in_count, np.zeros(n)
+        every = np.repeat(np.arange(len(count)) // (m - 1), count)
+        soft = np.bincount(every, weights=self.soft.ravel()[row * f.clearance_m.shape[1] + col]
+                           * np.repeat(seg_len * inv, count), minlength=n)
+        return length, pen, in_len, in_count, soft
 
     def _measure_cells_jit(self, kernel, P: np.ndarray):
         """`_measure_cells` by the compiled `_cells_loop`; None when a sample falls off the map or a
         coordinate is not finite (then `_measure_cells` decides, as it always did)."""
         n, m, _ = P.shape
         f = self.field
-        seg_len, pen, in_len, in_count, ok = kernel(np.ascontiguousarray(P), float(f.origin[0]), float(f.origin[1]),
-                                                   float(f.resolution_m), self.step_m, self.inflation_m,
-                                                   np.ascontiguousarray(f.clearance_m))
+        soft = _NO_SOFT if self.soft is None else self.soft
+        seg_len, pen, in_len, in_count, soft_int, ok = kernel(
+            np.ascontiguousarray(P), float(f.origin[0]), float(f.origin[1]), float(f.resolution_m), self.step_m,
+            self.inflation_m, np.ascontiguousarray(f.clearance_m), soft)
         if not ok:
             return None
         # numpy's sum, not the kernel's: from 8 terms on it sums pairwise, so a loop would differ
-        return seg_len.reshape(n, m - 1).sum(axis=1), pen, in_len, in_count
+        return seg_len.reshape(n, m - 1).sum(axis=1), pen, in_len, in_count, soft_int
 
     def cost_of_points(self, P: np.ndarray) -> np.ndarray:
-        length, pen, in_len, in_count = self.measure(P)
+        length, pen, in_len, in_count, soft = self.measure_all(P)
         w = self.weights
-        return length + w.depth_per_m * pen + w.inside * in_len + self.flag * (in_count > 0)
+        cost = length + w.depth_per_m * pen + w.inside * in_len + self.flag * (in_count > 0)
+        return cost if self.soft is None else cost + soft
 
     def __call__(self, X: np.ndarray) -> np.ndarray:
         return self.cost_of_points(self.points(X))
@@ -305,9 +321,13 @@ class PathCost:
         return self.feasible(np.array([a, b], dtype=float))
 
 
-def _cells_loop(P, ox, oy, res, step, infl, clearance):
+_NO_SOFT = np.zeros((0, 0))  # the kernel's `soft` when there are no soft costs
+
+
+def _cells_loop(P, ox, oy, res, step, infl, clearance, soft):
     """`PathCost._measure_cells` as one loop over samples, for numba (`_cells_kernel`); returns
-    (segment lengths (N (M-1),), pen, in_len, in_count, ok). The same floating-point operations in
+    (segment lengths (N (M-1),), pen, in_len, in_count, soft integral, ok); `soft` (the clearance's
+    shape, or (0, 0) for none) adds soft[cell] ds per sample, apart from the other sums. The same floating-point operations in
     the same order as the numpy version (t = k * (1 / (c - 1)), a + t d in cell units, truncated;
     sums over a path's inside samples in sample order, as `np.bincount` adds), so the results are
     bit-identical (tests/planner/test_pathcost.py). ok = False: a sample off the map or a segment
@@ -319,9 +339,13 @@ def _cells_loop(P, ox, oy, res, step, infl, clearance):
     pen = np.zeros(n)
     in_len = np.zeros(n)
     in_count = np.zeros(n, np.int64)
+    soft_int = np.zeros(n)
+    use_soft = soft.shape[0] > 0
+    soft_flat = soft.ravel()
     for i in range(n):
         p = 0.0
         q = 0.0
+        z = 0.0
         inside = 0
         for j in range(m - 1):
             x0 = P[i, j, 0]
@@ -330,7 +354,7 @@ def _cells_loop(P, ox, oy, res, step, infl, clearance):
             dy = P[i, j + 1, 1] - y0
             length = math.hypot(dx, dy)
             if not length < math.inf:
-                return seg_len, pen, in_len, in_count, False
+                return seg_len, pen, in_len, in_count, soft_int, False
             seg_len[i * (m - 1) + j] = length
             c = max(int(math.ceil(length / step)), 1) + 1
             inv = 1.0 / (c - 1)
@@ -344,8 +368,10 @@ def _cells_loop(P, ox, oy, res, step, infl, clearance):
                 col = int(ax + t * cx)
                 row = int(ay + t * cy)
                 if col < 0 or col >= w or row < 0 or row >= h:
-                    return seg_len, pen, in_len, in_count, False
+                    return seg_len, pen, in_len, in_count, soft_int, False
                 v = flat[row * w + col]
+                if use_soft:
+                    z += soft_flat[row * w + col] * ds
                 if v < infl:
                     p += (infl - v) * ds
                     q += ds
@@ -353,7 +379,8 @@ def _cells_loop(P, ox, oy, res, step, infl, clearance):
         pen[i] = p
         in_len[i] = q
         in_count[i] = inside
-    return seg_len, pen, in_len, in_count, True
+        soft_int[i] = z
+    return seg_len, pen, in_len, in_count, soft_int, True
 
 
 _CELLS_KERNEL = None  # `_cells_loop` compiled; False: no numba, or WOLFNAV_NUMBA=0
@@ -383,5 +410,5 @@ def warm_up() -> str:
     if not kernel:
         return "numpy"
     # the argument types of `PathCost._measure_cells_jit`'s call, so the plans reuse this compilation
-    kernel(np.zeros((1, 2, 2)), 0.0, 0.0, 1.0, 0.5, 0.0, np.zeros((1, 1)))
+    kernel(np.zeros((1, 2, 2)), 0.0, 0.0, 1.0, 0.5, 0.0, np.zeros((1, 1)), _NO_SOFT)
     return "cache" if sum(kernel.stats.cache_hits.values()) else "compiled"

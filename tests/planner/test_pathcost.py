@@ -141,8 +141,9 @@ def test_pure_python_loop_equals_numpy(s1):
     start, goal = sc.robot.start, sc.robot.goal
     P = random_paths(np.random.default_rng(11), start, goal, 3, 5, *box(field), 2.0)
     cost = PathCost(field, start, goal, 0.3, jit=False)
-    seg_len, pen, in_len, in_count, ok = pathcost._cells_loop(
-        P, float(field.origin[0]), float(field.origin[1]), field.resolution_m, cost.step_m, 0.3, field.clearance_m)
+    seg_len, pen, in_len, in_count, _, ok = pathcost._cells_loop(
+        P, float(field.origin[0]), float(field.origin[1]), field.resolution_m, cost.step_m, 0.3, field.clearance_m,
+        pathcost._NO_SOFT)
     assert ok
     assert_identical((seg_len.reshape(3, -1).sum(axis=1), pen, in_len, in_count), cost.measure(P))
 
@@ -155,3 +156,17 @@ def test_a_fresh_process_loads_the_kernel_from_the_cache(kernel):
                              timeout=120)
         assert out.returncode == 0, out.stderr
     assert out.stdout.strip() == "cache"
+
+
+def test_soft_costs_kernel_equal_numpy(s1):
+    """With a per-cell soft cost (wolfnav.costmap), kernel and numpy pay the same soft integral."""
+    from wolfnav.costmap import for_robot
+    sc, field = s1
+    start, goal = sc.robot.start, sc.robot.goal
+    soft = for_robot(0.2).path_cost_per_m(field.clearance_m)
+    P = random_paths(np.random.default_rng(12), start, goal, 6, 5, *box(field), 2.0)
+    a = PathCost(field, start, goal, 0.2, soft=soft, jit=False).measure_all(P)
+    b = PathCost(field, start, goal, 0.2, soft=soft).measure_all(P)
+    for x, y in zip(a, b):
+        np.testing.assert_allclose(x, y, rtol=1e-12)
+    assert (a[4] > 0).all()
