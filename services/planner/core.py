@@ -21,13 +21,16 @@ from __future__ import annotations
 
 import math
 import time
+from collections import OrderedDict
 from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from wolfnav.costmap import Inflation
 from wolfnav.mapgrid import Grid
 from wolfnav.planner import optimizers
-from wolfnav.planner.pathcost import PathCost, clearance_field, free_labels
+from wolfnav.planner.guide import astar_cells, turning_points
+from wolfnav.planner.pathcost import PathCost, PathCostWeights, _cached, _grid_key, clearance_field, free_labels
 from wolfnav.planner.postprocess import refine, shortcut
 from wolfnav.world.geometry import polyline_length
 
@@ -52,10 +55,25 @@ class PlannerConfig:
     restart_iterations: float = 0.3  # a restart runs this fraction of K (at least 1 iteration) ...
     restart_seed: float = 0.5  # ... and this fraction of its pack starts around the best path so far
     lookup: str = "cell"  # path cost clearance: "cell" (nearest cell) or "table" (bilinear, half-cell table)
+    # the guided planners (GUIDED): wolfnav.costmap's zones instead of the margin, and the guide's pack
+    inflation_radius_m: float = 0.55  # R, end of the soft zone (at least robot radius + 0.1 m)
+    cost_scaling_factor: float = 20.0  # k [1/m] of the soft cost exp(-k (d - r)); Nav2 default 10: README
+    soft_weight: float = 1.0  # path cost per metre at soft cost 1
+    guide_seed: float = 0.5  # this fraction of the pack starts on the guide (jittered), the rest uniform
 
     @property
     def inflation_m(self) -> float:
         return self.robot_radius_m + self.margin_m
+
+    def costmap(self) -> Inflation:
+        """The costmap zones of the guided planners (lethal below the robot radius)."""
+        return Inflation(self.robot_radius_m, max(self.inflation_radius_m, self.robot_radius_m + 0.1),
+                         self.cost_scaling_factor, self.soft_weight)
+
+    def clearance_needed_m(self, planner: str) -> float:
+        """Least clearance of a start or path point for `planner`: the robot radius for the guided
+        planners (the soft zone is paid, not forbidden), radius + margin for the paper's."""
+        return self.robot_radius_m if planner in GUIDED else self.inflation_m
 
 
 @dataclass
@@ -198,6 +216,8 @@ def create_plan(grid: Grid | None, start, goal, planner: str = "gsgwo", seed: in
         raise ValueError(f"unknown planner {planner!r}; choose from {', '.join(PLANNERS)}")
     start = (float(start[0]), float(start[1]))
     goal = (float(goal[0]), float(goal[1]))
+    if planner in GUIDED:
+        return guided_plan(grid, start, goal, planner, seed, config, t0)
     reason = check_endpoints(grid, start, goal, config.inflation_m)
     if reason:
         return _fail(planner, seed, reason, t0)
@@ -240,9 +260,101 @@ def create_plan(grid: Grid | None, start, goal, planner: str = "gsgwo", seed: in
                       post, polyline_length(post), evaluations, runs, best.curve)
 
 
+_SOFT: OrderedDict = OrderedDict()
+
+
+def soft_costs(grid: Grid, inflation: Inflation) -> np.ndarray:
+    """Per-cell soft cost per metre of the costmap, once per map content and zones (LRU)."""
+    return _cached(_SOFT, (_grid_key(grid), inflation),
+                   lambda: inflation.path_cost_per_m(clearance_field(grid).clearance_m))
+
+
+def guide_path(grid: Grid, start, goal, inflation: Inflation, cost: PathCost) -> np.ndarray | None:
+    """The guide (guide.py): A* over the non-lethal cells with the soft cost, as the polyline start,
+    the start cell's centre, ..., the goal cell's centre, goal; collinear runs dropped, then
+    shortcut (every new segment checked by `cost`). None: no way exists at this resolution."""
+    field = clearance_field(grid)
+    free = field.clearance_m >= inflation.inscribed_radius_m
+    rc = grid.world_to_cell(np.array([start, goal], dtype=float))
+    cells = astar_cells(free, soft_costs(grid, inflation), rc[0], rc[1])
+    if cells is None:
+        return None
+    xs, ys = grid.cell_centers()
+    pts = np.vstack([start, np.column_stack([xs[cells[:, 1]], ys[cells[:, 0]]]), goal])
+    return shortcut(turning_points(pts), cost.segment_clear)
+
+
+def guided_postprocess(P: np.ndarray, cost: PathCost, config: PlannerConfig, resolution_m: float) -> np.ndarray:
+    """`postprocess` for a cost with soft zones: the cheapest feasible of the path, its shortcut,
+    the shortcut refined and that shortcut again (a shortcut is shorter, but may pass closer)."""
+    post = shortcut(P, cost.segment_clear)
+    cands = [P, post]
+    if config.refine:
+        refined = refine(post, cost.cost_of_points, config.refine_step_m, 0.25 * resolution_m)
+        cands += [refined, shortcut(refined, cost.segment_clear)]
+    cands = [c for c in cands if cost.feasible(c)] or [P]
+    costs = [float(cost.cost_of_points(c[None])[0]) for c in cands]
+    return cands[int(np.argmin(costs))]
+
+
+def guided_plan(grid: Grid | None, start, goal, planner: str, seed: int, config: PlannerConfig,
+                t0: float) -> PlanResult:
+    """GSGWO around a guide: complete (the guide decides reachability) and never worse than the
+    guide. W = the guide's inner vertices; the decision vector is their offsets, each boxed to
+    +-half its longer adjacent segment (at least 0.5 m); `guide_seed` of the pack starts on the
+    guide (row 0 exactly, the others jittered by a tenth of the box), the rest uniform in it."""
+    inflation = config.costmap()
+    r = inflation.inscribed_radius_m
+    reason = check_endpoints(grid, start, goal, r)
+    if reason:
+        return _fail(planner, seed, reason, t0)
+    field = clearance_field(grid)
+    soft = soft_costs(grid, inflation)
+    probe = PathCost(field, start, goal, r, soft=soft)
+    G = guide_path(grid, start, goal, inflation, probe)
+    if G is None:
+        return _fail(planner, seed, "unreachable", t0)
+    guide_cost = float(probe.cost_of_points(G[None])[0])
+    # the flag at the guide's cost: every path through the lethal zone costs more than the guide
+    D = max(math.dist(start, goal), grid.resolution_m)
+    weights = PathCostWeights(flag_per_m=max(1.0, guide_cost / D))
+    rng = np.random.default_rng(seed)
+    W = max(1, len(G) - 2)
+    if len(G) == 2:  # a straight guide: one waypoint, on its middle
+        G = np.vstack([G[0], 0.5 * (G[0] + G[1]), G[1]])
+    base = G[1:-1].ravel()
+    seg = np.hypot(*np.diff(G, axis=0).T)
+    half = np.repeat(np.maximum(0.5 * np.maximum(seg[:-1], seg[1:]), 0.5), 2)
+    lo_xy, hi_xy = _search_box(grid, W)
+    lower = np.maximum(-half, lo_xy - base)
+    upper = np.minimum(half, hi_xy - base)
+    cost = PathCost(field, start, goal, r, weights=weights, offset=base, soft=soft)
+    n = config.population
+    init = rng.uniform(lower, upper, size=(n, 2 * W))
+    k = min(n, max(1, round(config.guide_seed * n)))
+    init[:k] = np.clip(rng.uniform(-0.1, 0.1, size=(k, 2 * W)) * half, lower, upper)
+    init[0] = np.clip(0.0, lower, upper)
+    res = optimizers.optimize(PLANNERS[planner], cost, lower, upper, n, config.iterations, rng, init)
+    P = cost.points(res.x)[0]
+    if not cost.feasible(P):
+        P = G
+    post = P
+    if config.postprocess:
+        post = guided_postprocess(P, cost, config, grid.resolution_m)
+        guide_post = guided_postprocess(G, cost, config, grid.resolution_m)
+        if float(cost.cost_of_points(guide_post[None])[0]) < float(cost.cost_of_points(post[None])[0]):
+            post = guide_post
+    return PlanResult(planner, seed, True, "", P, polyline_length(P), float(cost.cost_of_points(P[None])[0]),
+                      (time.perf_counter() - t0) * 1e3, post, polyline_length(post), res.evaluations, 1,
+                      res.curve)
+
+
 # planner name -> optimizer name in wolfnav.planner.optimizers
-# "gsgwo" = our default reading (Smax = 10), "gsgwo-paper" = the strict readings (Table 2's Smax = 20)
-PLANNERS = {"gsgwo": "gsgwo", "gsgwo-paper": "gsgwo-paper", "gwo": "gwo", "pso": "pso"}
+# "gsgwo" = our default reading (Smax = 10) around the guide on the costmap; "gsgwo-paper" = the
+# strict readings (Table 2's Smax = 20) as the paper plans (W fixed, straight-line pack, r + margin)
+# "gsgwo-unguided" = gsgwo as it planned before the guide (Table 5's former gsgwo rows)
+PLANNERS = {"gsgwo": "gsgwo", "gsgwo-unguided": "gsgwo", "gsgwo-paper": "gsgwo-paper", "gwo": "gwo", "pso": "pso"}
+GUIDED = ("gsgwo",)  # the planners that plan on the costmap around the guide
 
 
 @dataclass(frozen=True)

@@ -44,7 +44,9 @@ def test_statuses_start_goal_occupied_and_no_map(scenario_factory):
     grid = rasterize(sc, 0.05)
     assert create_plan(grid, (5.0, 5.0), (9.0, 9.0)).reason == "start_occupied"
     assert create_plan(grid, (1.0, 1.0), (5.5, 5.0)).reason == "goal_occupied"
-    assert create_plan(grid, (1.0, 1.0), (6.2, 5.0)).reason == "goal_occupied"  # within the inflation
+    assert create_plan(grid, (1.0, 1.0), (6.15, 5.0)).reason == "goal_occupied"  # within the lethal zone
+    assert create_plan(grid, (1.0, 1.0), (6.25, 5.0)).feasible  # in the soft zone: allowed, paid
+    assert create_plan(grid, (1.0, 1.0), (6.25, 5.0), "gsgwo-paper").reason == "goal_occupied"  # r + margin
     assert create_plan(grid, (-3.0, 1.0), (9.0, 9.0)).reason == "start_occupied"  # off the map
     assert create_plan(None, (1.0, 1.0), (9.0, 9.0)).reason == "no_map"
     r = create_plan(grid, (5.0, 5.0), (9.0, 9.0))
@@ -64,7 +66,7 @@ def test_plan_around_a_disc_is_feasible_and_near_optimal(scenario_factory):
     sc = scenario_factory([dict(kind="circle", center=(5.0, 5.0), radius_m=1.5)])
     grid = rasterize(sc, 0.05)
     best = scenario_shortest_path(sc, 0.3).length_m
-    for name in ("gsgwo", "gwo", "pso"):
+    for name in ("gsgwo-unguided", "gwo", "pso"):
         r = create_plan(grid, sc.robot.start, sc.robot.goal, name, seed=1)
         assert r.feasible and r.reason == "" and r.planner == name and r.seed == 1
         assert r.waypoints.shape == (7, 2)
@@ -73,6 +75,19 @@ def test_plan_around_a_disc_is_feasible_and_near_optimal(scenario_factory):
         assert best - 1e-6 <= r.post_length_m <= r.length_m <= best * 1.05
         cost = PathCost(clearance_field(grid), sc.robot.start, sc.robot.goal, 0.3)
         assert cost.feasible(r.post_waypoints) and cost.feasible(r.waypoints)
+
+
+def test_guided_plan_around_a_disc_keeps_off_it_and_is_near_optimal(scenario_factory):
+    """The default planner: W from the guide (not 5), feasible at r, a little off the lethal edge
+    (the soft zone is paid), within 2% of the exact shortest path at r."""
+    sc = scenario_factory([dict(kind="circle", center=(5.0, 5.0), radius_m=1.5)])
+    grid = rasterize(sc, 0.05)
+    best = scenario_shortest_path(sc, 0.2).length_m
+    r = create_plan(grid, sc.robot.start, sc.robot.goal, "gsgwo", seed=1)
+    assert r.feasible and r.waypoints.shape != (7, 2)
+    assert tuple(r.post_waypoints[0]) == (1.0, 1.0) and tuple(r.post_waypoints[-1]) == (9.0, 9.0)
+    assert best - 0.02 <= r.post_length_m <= best * 1.02
+    assert PathCost(clearance_field(grid), sc.robot.start, sc.robot.goal, 0.2).feasible(r.post_waypoints)
 
 
 def test_same_seed_same_plan_and_planner_interface(scenario_factory):

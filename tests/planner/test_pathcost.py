@@ -111,15 +111,18 @@ def test_kernel_equals_numpy_in_plans(kernel, s1, monkeypatch):
     def checked(self, X):
         y = plain(self, X)
         ref = PathCost(self.field, self.start, self.goal, self.inflation_m, offset=self.offset, frame=self.frame,
-                       jit=False)
-        assert np.array_equal(y, plain(ref, X))
+                       jit=False, weights=self.weights, soft=self.soft)
+        if self.soft is None:
+            assert np.array_equal(y, plain(ref, X))
+        else:  # the soft integral is summed in another order by numpy
+            np.testing.assert_allclose(y, plain(ref, X), rtol=1e-12)
         calls.append(len(X))
         return y
 
     monkeypatch.setattr(PathCost, "__call__", checked)
     config = PlannerConfig(robot_radius_m=sc.robot.radius_m, iterations=40)
     grid = rasterize(sc, 0.05)
-    for planner in ("gsgwo", "pso"):
+    for planner in ("gsgwo-unguided", "pso", "gsgwo"):
         create_plan(grid, sc.robot.start, sc.robot.goal, planner, 1, config)
     assert len(calls) > 100
 

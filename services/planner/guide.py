@@ -1,0 +1,120 @@
+"""The guide: an 8-connected A* on the costmap that decides reachability for the swarm planner.
+
+Nodes are the cells outside the lethal zone (wolfnav.costmap: clearance >= r), edges join the 8
+neighbours (the same connectivity as `pathcost.free_labels`), an edge of length l costs
+l (1 + (c_u + c_v) / 2) with c the cell's soft cost per metre; the heuristic is the octile distance,
+admissible since every edge costs at least its length. So the search is resolution complete: it
+returns no path only when no chain of non-lethal cells joins start and goal, which is what
+`unreachable` then states. A diagonal step needs both side cells free too (no corner cutting): its
+segment passes their shared corner, where a sample's rounding may put it in either side cell, so
+the guide's polyline through cell centres is feasible for PathCost as it is. (Two free cells that
+touch only at a corner are a pinch narrower than the grid can tell.)
+
+`_astar_loop` is plain Python that numba compiles (heapq is supported there); without numba or with
+WOLFNAV_NUMBA=0 it runs as Python, slower but with the same result.
+"""
+from __future__ import annotations
+
+import heapq
+import math
+import os
+
+import numpy as np
+
+_SQRT2 = math.sqrt(2.0)
+
+
+def _astar_loop(free, soft, s, t):
+    """Parents (flat cell -> previous flat cell, -1 unset) and the cost to t (inf: unreachable).
+    free: (h, w) bool, soft: (h, w) cost per metre of cell size, s and t flat cell indices."""
+    h, w = free.shape
+    ffree = free.ravel()
+    fsoft = soft.ravel()
+    n = h * w
+    g = np.full(n, np.inf)
+    parent = np.full(n, -1, np.int64)
+    closed = np.zeros(n, np.bool_)
+    tr, tc = t // w, t % w
+    g[s] = 0.0
+    heap = [(0.0, 0.0, s)]
+    dr = (-1, -1, -1, 0, 0, 1, 1, 1)
+    dc = (-1, 0, 1, -1, 1, -1, 0, 1)
+    while len(heap) > 0:
+        _, gu, u = heapq.heappop(heap)
+        if closed[u]:
+            continue
+        closed[u] = True
+        if u == t:
+            break
+        ur, uc = u // w, u % w
+        for k in range(8):
+            vr = ur + dr[k]
+            vc = uc + dc[k]
+            if vr < 0 or vr >= h or vc < 0 or vc >= w:
+                continue
+            v = vr * w + vc
+            if not ffree[v] or closed[v]:
+                continue
+            step = 1.0
+            if dr[k] != 0 and dc[k] != 0:
+                if not ffree[ur * w + vc] or not ffree[vr * w + uc]:
+                    continue
+                step = _SQRT2
+            ng = gu + step * (1.0 + 0.5 * (fsoft[u] + fsoft[v]))
+            if ng < g[v]:
+                g[v] = ng
+                parent[v] = u
+                ar, ac = abs(vr - tr), abs(vc - tc)
+                heur = (_SQRT2 - 1.0) * min(ar, ac) + max(ar, ac)
+                heapq.heappush(heap, (ng + heur, ng, v))
+    return parent, g[t]
+
+
+_KERNEL = None  # `_astar_loop` compiled; False: numba missing or WOLFNAV_NUMBA=0
+
+
+def _kernel():
+    global _KERNEL
+    if _KERNEL is None:
+        _KERNEL = False
+        if os.environ.get("WOLFNAV_NUMBA", "1") != "0":
+            try:
+                import numba
+            except ImportError:
+                return _astar_loop
+            _KERNEL = numba.njit(cache=True, nogil=True)(_astar_loop)
+    return _KERNEL or _astar_loop
+
+
+def warm_up() -> None:
+    """Load (or compile) the search kernel now, not in the first plan."""
+    _kernel()(np.ones((2, 2), np.bool_), np.zeros((2, 2)), 0, 3)
+
+
+def astar_cells(free: np.ndarray, soft_per_m: np.ndarray, start_rc, goal_rc) -> np.ndarray | None:
+    """(M, 2) (row, col) cells from start to goal, or None when no path of free cells exists."""
+    h, w = free.shape
+    s = int(start_rc[0]) * w + int(start_rc[1])
+    t = int(goal_rc[0]) * w + int(goal_rc[1])
+    if not (free.ravel()[s] and free.ravel()[t]):
+        return None
+    # costs in cell units: a cell's soft cost per metre is the same per cell length
+    parent, cost = _kernel()(np.ascontiguousarray(free, np.bool_), np.ascontiguousarray(soft_per_m, np.float64), s, t)
+    if not math.isfinite(cost):
+        return None
+    chain = [t]
+    while chain[-1] != s:
+        chain.append(int(parent[chain[-1]]))
+    flat = np.array(chain[::-1], dtype=np.int64)
+    return np.stack([flat // w, flat % w], axis=1)
+
+
+def turning_points(points: np.ndarray) -> np.ndarray:
+    """The polyline without its collinear inner vertices (the guide's shape, before shortcutting)."""
+    P = np.asarray(points, float)
+    if len(P) <= 2:
+        return P
+    d = np.diff(P, axis=0)
+    cross = d[:-1, 0] * d[1:, 1] - d[:-1, 1] * d[1:, 0]
+    keep = np.concatenate([[True], np.abs(cross) > 1e-12, [True]])
+    return P[keep]
