@@ -367,6 +367,11 @@ class SwarmPlanner:
     def create_plan(self, grid: Grid | None, start, goal, seed: int = 0) -> PlanResult:
         return create_plan(grid, start, goal, self.name, seed, self.config)
 
+    @property
+    def clearance_m(self) -> float:
+        """The clearance a start needs (below it: start_occupied)."""
+        return self.config.clearance_needed_m(self.name)
+
 
 def get_planner(name: str, **config) -> SwarmPlanner:
     """A planner by name ('gsgwo', 'gwo', 'pso'); keyword arguments override PlannerConfig fields."""

@@ -66,7 +66,8 @@ def serve(node: Node, handler: PlannerHandler) -> int:
 
 def main(args: argparse.Namespace) -> int:
     handler = make_handler(args)  # bad options fail before any session opens
-    from wolfnav.planner import pathcost
+    from wolfnav.planner import guide, pathcost
 
     pathcost.warm_up()  # the path-cost kernel's load (~0.4 s) before liveliness, not in the first plan
+    guide.warm_up()  # the same for the guide's A*
     return run_service(SERVICE, args, lambda node: serve(node, handler))

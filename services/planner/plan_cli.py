@@ -7,10 +7,10 @@ from __future__ import annotations
 
 import argparse
 import json
+import time
 
 from wolfnav.errors import InputError
-from wolfnav.mapserver.raster import rasterize
-from wolfnav.planner.core import PLANNERS, PlannerConfig, PlanResult, create_plan
+from wolfnav.planner.core import PLANNERS, PlannerConfig, PlanResult
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
@@ -33,8 +33,9 @@ def _check(args: argparse.Namespace) -> None:
         raise InputError(f"must be in [0.005, 1] m, got {args.resolution}", field="--resolution")
 
 
-def result_json(result: PlanResult, raw: bool = False) -> dict:
-    """The docs/interfaces.md §2 `plan --json` object (reason only when infeasible)."""
+def result_json(result: PlanResult, raw: bool = False, load_ms: float | None = None) -> dict:
+    """The docs/interfaces.md §2 `plan --json` object (reason only when infeasible; load_ms, the
+    process's one-time load before planning, when given)."""
     path = result.path(raw)
     length = result.length_m if raw else result.post_length_m
     doc = {
@@ -46,9 +47,22 @@ def result_json(result: PlanResult, raw: bool = False) -> dict:
         "planner": result.planner,
         "seed": int(result.seed),
     }
+    if load_ms is not None:
+        doc["load_ms"] = round(float(load_ms), 2)
     if not result.feasible:
         doc["reason"] = result.reason
     return doc
+
+
+def load_planner() -> float:
+    """The process's one-time load (the numba kernels of path cost and guide, from numba's cache or
+    compiled), in ms: paid here so that `time_ms` is the planning time alone."""
+    from wolfnav.planner import guide, pathcost
+
+    t0 = time.perf_counter()
+    pathcost.warm_up()
+    guide.warm_up()
+    return (time.perf_counter() - t0) * 1e3
 
 
 def main(args: argparse.Namespace) -> int:
@@ -56,11 +70,15 @@ def main(args: argparse.Namespace) -> int:
 
     _check(args)
     scenario = load_scenario(args.scenario)
+    load_ms = load_planner()
+    from wolfnav.mapserver.raster import rasterize
+    from wolfnav.planner.core import create_plan
+
     grid = rasterize(scenario, args.resolution)
     config = PlannerConfig(waypoints=args.waypoints, population=args.population, iterations=args.iterations,
                            robot_radius_m=scenario.robot.radius_m)
     result = create_plan(grid, scenario.robot.start, scenario.robot.goal, args.planner, args.seed, config)
-    doc = result_json(result, args.raw)
+    doc = result_json(result, args.raw, load_ms)
     if args.json:
         print(json.dumps(doc))
     else:
@@ -69,7 +87,8 @@ def main(args: argparse.Namespace) -> int:
               f"N={args.population}, K={args.iterations}, grid {grid.width}x{grid.height} at {args.resolution} m")
         if result.feasible:
             print(f"feasible, {which}: {doc['length_m']:.3f} m (raw {result.length_m:.3f} m, "
-                  f"fitness {result.fitness:.3f}), {result.time_ms:.1f} ms, {result.runs} run(s)")
+                  f"fitness {result.fitness:.3f}), {result.time_ms:.1f} ms (+ {load_ms:.0f} ms load), "
+                  f"{result.runs} run(s)")
             for x, y in doc["waypoints"]:
                 print(f"  {x:8.3f} {y:8.3f}")
         else:

@@ -136,3 +136,60 @@ def test_restart_pack_is_seeded_around_the_best_path():
     assert not np.array_equal(out[1], out[2])
     assert np.all(out[5:] == 0.0)  # the rest of the fresh pack is kept
     assert out.shape == init.shape and not np.shares_memory(out, init)
+
+
+def door_world(width_m: float, radius_m: float = 0.2):
+    """A 0.2 m wall across a 10 m map at y = 5 with one door [4.5, 4.5 + width] (edges on cell
+    boundaries at 0.05 m, so the grid holds the door's width exactly)."""
+    left = dict(kind="box", center=(2.25, 5.0), size=(4.5, 0.2), angle_rad=0.0)
+    x1 = 4.5 + width_m
+    right = dict(kind="box", center=(0.5 * (x1 + 10.0), 5.0), size=(10.0 - x1, 0.2), angle_rad=0.0)
+    return [left, right]
+
+
+def test_door_of_2r_plus_10cm_is_planned_through_and_2r_minus_5cm_is_unreachable(scenario_factory):
+    """Lethal below r, not r + margin: a 0.5 m door passes a 0.2 m robot (the paper's planner at
+    r + 0.1 m finds it closed), a 0.35 m door does not, proven by the guide's search."""
+    r = 0.2
+    sc = scenario_factory(door_world(2 * r + 0.1), start=(2.0, 2.0), goal=(8.0, 8.0), radius=r)
+    grid = rasterize(sc, 0.05)
+    for seed in (0, 1):
+        res = create_plan(grid, sc.robot.start, sc.robot.goal, "gsgwo", seed)
+        assert res.feasible
+        P = res.post_waypoints
+        assert PathCost(clearance_field(grid), sc.robot.start, sc.robot.goal, r).feasible(P)
+        i = int(np.flatnonzero((P[:-1, 1] < 5.0) & (P[1:, 1] >= 5.0))[0])  # the segment crossing the wall
+        x = P[i, 0] + (5.0 - P[i, 1]) / (P[i + 1, 1] - P[i, 1]) * (P[i + 1, 0] - P[i, 0])
+        assert 4.5 + r <= x <= 5.0 - r
+    assert create_plan(grid, sc.robot.start, sc.robot.goal, "gsgwo-paper").reason == "unreachable"
+    closed = rasterize(scenario_factory(door_world(2 * r - 0.05), start=(2.0, 2.0), goal=(8.0, 8.0)), 0.05)
+    res = create_plan(closed, (2.0, 2.0), (8.0, 8.0), "gsgwo")
+    assert not res.feasible and res.reason == "unreachable"
+
+
+def clutter_world(size_m: float, count: int, seed: int):
+    """count discs and boxes uniformly over a size_m square, none within 1 m of start or goal."""
+    rng = np.random.default_rng(seed)
+    start, goal = (1.0, 1.0), (size_m - 1.0, size_m - 1.0)
+    obs = []
+    while len(obs) < count:
+        c = rng.uniform(1.0, size_m - 1.0, 2)
+        if min(np.hypot(*(c - start)), np.hypot(*(c - goal))) < 1.8:
+            continue
+        if rng.random() < 0.5:
+            obs.append(dict(kind="circle", center=tuple(c), radius_m=float(rng.uniform(0.2, 0.8))))
+        else:
+            obs.append(dict(kind="box", center=tuple(c), size=tuple(rng.uniform(0.3, 1.6, 2)),
+                            angle_rad=float(rng.uniform(0, np.pi))))
+    return obs, start, goal
+
+
+def test_30m_map_with_60_obstacles_gets_a_feasible_plan_and_same_seed_same_plan(scenario_factory):
+    obs, start, goal = clutter_world(30.0, 60, seed=3)
+    sc = scenario_factory(obs, start=start, goal=goal, bounds=(0.0, 0.0, 30.0, 30.0))
+    grid = rasterize(sc, 0.05)
+    a = create_plan(grid, start, goal, "gsgwo", seed=4)
+    b = create_plan(grid, start, goal, "gsgwo", seed=4)
+    assert a.feasible and np.array_equal(a.post_waypoints, b.post_waypoints) and a.fitness == b.fitness
+    assert PathCost(clearance_field(grid), start, goal, 0.2).feasible(a.post_waypoints)
+    assert a.post_length_m < 1.2 * math.dist(start, goal)  # (the exact visibility graph is too slow here)

@@ -5,7 +5,7 @@ import pytest
 
 from wolfnav.cli import main
 
-KEYS = {"waypoints", "length_m", "feasible", "fitness", "time_ms", "planner", "seed"}
+KEYS = {"waypoints", "length_m", "feasible", "fitness", "time_ms", "planner", "seed", "load_ms"}
 
 WALLED = """
 name = "walled"
@@ -56,6 +56,25 @@ def test_plan_unreachable_exits_1_with_reason(tmp_path, capsys):
     assert set(doc) == KEYS | {"reason"} and doc["waypoints"] == [] and doc["length_m"] is None
     code, out, _ = _run(["plan", str(path)], capsys)
     assert code == 1 and "unreachable" in out
+
+
+def _door_file(tmp_path, width_m):
+    """Walls across the map at y = 5 with one door [4.5, 4.5 + width] (cell-aligned at 0.05 m)."""
+    x1 = 4.5 + width_m
+    walls = WALL.format(x=2.25, y=5.0, w=4.5, h=0.2) + WALL.format(x=0.5 * (x1 + 10.0), y=5.0, w=10.0 - x1, h=0.2)
+    path = tmp_path / f"door-{width_m:.2f}.toml"
+    path.write_text(WALLED.format(walls=walls))
+    return path
+
+
+def test_plan_json_through_a_door_of_2r_plus_10cm_not_2r_minus_5cm(tmp_path, capsys):
+    code, out, _ = _run(["plan", str(_door_file(tmp_path, 0.5)), "--json"], capsys)
+    doc = json.loads(out)
+    assert code == 0 and doc["feasible"] is True and doc["load_ms"] >= 0
+    assert doc["waypoints"][0] == [1.0, 1.0] and doc["waypoints"][-1] == [8.0, 8.0]
+    code, out, _ = _run(["plan", str(_door_file(tmp_path, 0.35)), "--json"], capsys)
+    doc = json.loads(out)
+    assert code == 1 and doc["feasible"] is False and doc["reason"] == "unreachable"
 
 
 @pytest.mark.parametrize("argv", [

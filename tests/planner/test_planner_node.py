@@ -35,8 +35,8 @@ def odom_msg(t, xy, yaw=0.0):
     return m.odometry(t, xy[0], xy[1], yaw, 0.0, 0.0)
 
 
-def handler(seed=0, **kw) -> PlannerHandler:
-    return PlannerHandler(get_planner("gsgwo", robot_radius_m=SCENARIO.robot.radius_m), seed=seed, **kw)
+def handler(seed=0, planner="gsgwo", **kw) -> PlannerHandler:
+    return PlannerHandler(get_planner(planner, robot_radius_m=SCENARIO.robot.radius_m), seed=seed, **kw)
 
 
 def by_key(out) -> dict:
@@ -118,8 +118,8 @@ def status_msg(t, replan=True):
               critic_names=[], critic_scores=np.zeros(0))
 
 
-def planned(seed=0, **kw) -> PlannerHandler:
-    h = handler(seed, **kw)
+def planned(seed=0, planner="gsgwo", **kw) -> PlannerHandler:
+    h = handler(seed, planner, **kw)
     h.handle("map", map_msg())
     h.handle("odom", odom_msg(0.0, START))
     h.handle("goal_pose", goal_msg())
@@ -146,7 +146,7 @@ def test_replan_request_plans_from_the_new_pose_at_most_once_per_two_seconds():
 def test_straying_from_the_plan_replans_from_where_the_robot_is():
     h = planned()
     plan = h.plan_xy.copy()
-    near = (5.0, 4.0)
+    near = tuple(plan[len(plan) // 2] + [0.3, -0.3])  # beside the plan, on whichever side it passes
     assert distance_to_polyline(near, plan) < STRAY_M
     away = (9.0, 1.0)  # far from any path start -> goal on paper-s1
     assert distance_to_polyline(away, plan) > STRAY_M
@@ -213,8 +213,19 @@ def test_lockstep_planner_does_not_replan_by_itself_when_the_robot_strays():
 HUGGING = (1.65, 2.0)  # 0.25 m left of paper-s1's first box: outside the robot (0.2), inside r_infl (0.3)
 
 
+def test_a_start_in_the_soft_zone_is_planned_from_as_it_is():
+    """gsgwo's lethal zone ends at the robot radius: 0.25 m off the box needs no nudge."""
+    h = planned(lockstep=True)
+    h.handle("odom", odom_msg(2.5, HUGGING))
+    out = by_key(h.handle("controller/status", status_msg(2.5)))
+    st, xy = out["planner/status"], m.path_xy(out["plan"])
+    assert st.status == "ok" and "start moved" not in st.reason and np.allclose(xy[0], HUGGING)
+    assert_clear(xy, SCENARIO.robot.radius_m - 0.5 * GRID.resolution_m)
+
+
 def test_a_start_inside_the_inflation_is_nudged_free_and_the_path_begins_at_the_pose():
-    h = planned(lockstep=True)  # only the request plans (the pose may be > STRAY_M off the first plan)
+    # the paper's planner (r + margin); only the request plans (the pose may be > STRAY_M off the first plan)
+    h = planned(planner="gsgwo-paper", lockstep=True)
     infl = h.planner.config.inflation_m
     assert check_endpoints(GRID, HUGGING, GOAL, infl) == "start_occupied"  # what the core says alone
     h.handle("odom", odom_msg(2.5, HUGGING))
