@@ -19,7 +19,8 @@ import pytest
 
 from tests.procs import REPO
 
-NEUTRAL = ("wolfnav.errors", "wolfnav.topics", "wolfnav.mapgrid", "wolfnav.replan", "wolfnav.schemas", "wolfnav.world")
+NEUTRAL = ("wolfnav.errors", "wolfnav.topics", "wolfnav.mapgrid", "wolfnav.costmap", "wolfnav.replan", "wolfnav.schemas",
+           "wolfnav.world")
 BUS = ("wolfnav.bus",)
 TOOLS_ONLY = ("pymunk", "rerun", "matplotlib")  # the simulator's physics, the viewer, the figures
 
