@@ -335,15 +335,12 @@ def guided_plan(grid: Grid | None, start, goal, planner: str, seed: int, config:
     init[:k] = np.clip(rng.uniform(-0.1, 0.1, size=(k, 2 * W)) * half, lower, upper)
     init[0] = np.clip(0.0, lower, upper)
     res = optimizers.optimize(PLANNERS[planner], cost, lower, upper, n, config.iterations, rng, init)
+    # row 0 of the pack is the guide and the optimizer returns the best it evaluated, so P costs at
+    # most the guide's cost; post-processing never adds cost. (Infeasible only if the guide were.)
     P = cost.points(res.x)[0]
     if not cost.feasible(P):
         P = G
-    post = P
-    if config.postprocess:
-        post = guided_postprocess(P, cost, config, grid.resolution_m)
-        guide_post = guided_postprocess(G, cost, config, grid.resolution_m)
-        if float(cost.cost_of_points(guide_post[None])[0]) < float(cost.cost_of_points(post[None])[0]):
-            post = guide_post
+    post = guided_postprocess(P, cost, config, grid.resolution_m) if config.postprocess else P
     return PlanResult(planner, seed, True, "", P, polyline_length(P), float(cost.cost_of_points(P[None])[0]),
                       (time.perf_counter() - t0) * 1e3, post, polyline_length(post), res.evaluations, 1,
                       res.curve)

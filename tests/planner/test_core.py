@@ -6,7 +6,8 @@ import pytest
 
 from wolfnav.mapgrid import Grid
 from wolfnav.mapserver.raster import rasterize
-from wolfnav.planner.core import PlannerConfig, create_plan, get_planner, initial_pack, seeded_pack
+from wolfnav.planner.core import (PlannerConfig, create_plan, get_planner, guide_path, initial_pack, seeded_pack,
+                                  soft_costs)
 from wolfnav.planner.pathcost import PathCost, clearance_field
 from wolfnav.bench.shortest import scenario_shortest_path
 
@@ -193,3 +194,8 @@ def test_30m_map_with_60_obstacles_gets_a_feasible_plan_and_same_seed_same_plan(
     assert a.feasible and np.array_equal(a.post_waypoints, b.post_waypoints) and a.fitness == b.fitness
     assert PathCost(clearance_field(grid), start, goal, 0.2).feasible(a.post_waypoints)
     assert a.post_length_m < 1.2 * math.dist(start, goal)  # (the exact visibility graph is too slow here)
+    # never worse than the guide, in the planner's own cost (length + soft zone)
+    inflation = PlannerConfig().costmap()
+    cost = PathCost(clearance_field(grid), start, goal, 0.2, soft=soft_costs(grid, inflation))
+    guide = guide_path(grid, start, goal, inflation, cost)
+    assert cost.cost_of_points(a.post_waypoints[None])[0] <= cost.cost_of_points(guide[None])[0] + 1e-9
