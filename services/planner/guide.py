@@ -17,9 +17,10 @@ from __future__ import annotations
 
 import heapq
 import math
-import os
 
 import numpy as np
+
+from wolfnav.planner.pathcost import compile_kernel
 
 _SQRT2 = math.sqrt(2.0)
 
@@ -76,13 +77,7 @@ _KERNEL = None  # `_astar_loop` compiled; False: numba missing or WOLFNAV_NUMBA=
 def _kernel():
     global _KERNEL
     if _KERNEL is None:
-        _KERNEL = False
-        if os.environ.get("WOLFNAV_NUMBA", "1") != "0":
-            try:
-                import numba
-            except ImportError:
-                return _astar_loop
-            _KERNEL = numba.njit(cache=True, nogil=True)(_astar_loop)
+        _KERNEL = compile_kernel(_astar_loop) or False
     return _KERNEL or _astar_loop
 
 

@@ -393,14 +393,19 @@ def _cells_kernel():
     `warm_up` does it ahead of the first plan). False where numba is not installed or WOLFNAV_NUMBA=0."""
     global _CELLS_KERNEL
     if _CELLS_KERNEL is None:
-        _CELLS_KERNEL = False
-        if os.environ.get("WOLFNAV_NUMBA", "1") != "0":
-            try:
-                import numba
-            except ImportError:
-                return False
-            _CELLS_KERNEL = numba.njit(cache=True, nogil=True)(_cells_loop)
+        _CELLS_KERNEL = compile_kernel(_cells_loop) or False
     return _CELLS_KERNEL
+
+
+def compile_kernel(fn):
+    """fn compiled by numba (cache=True, nogil), or None where numba is missing or WOLFNAV_NUMBA=0."""
+    if os.environ.get("WOLFNAV_NUMBA", "1") == "0":
+        return None
+    try:
+        import numba
+    except ImportError:
+        return None
+    return numba.njit(cache=True, nogil=True)(fn)
 
 
 def warm_up() -> str:
