@@ -17,14 +17,14 @@ from wolfnav.bench.report import Progress, print_table, write_json
 
 PAPER_TABLE5 = {  # mean, best, worst, std of the path length [m]
     "gsgwo": (14.95, 14.50, 15.51, 0.62),
-    "gsgwo-unguided": (14.95, 14.50, 15.51, 0.62),
+    "gsgwo-guided": (14.95, 14.50, 15.51, 0.62),
     "gsgwo-paper": (14.95, 14.50, 15.51, 0.62),
     "gwo": (17.32, 14.91, 19.20, 2.35),
     "pso": (16.87, 15.53, 20.01, 1.52),
 }
-# gsgwo: our reading (Smax 10) around the guide on the costmap (lethal below r, soft beyond);
-# gsgwo-unguided: the same optimizer as the paper plans (W = 5, straight-line pack, r + margin); -paper: strict
-PLANNER_ORDER = ("gsgwo", "gsgwo-unguided", "gsgwo-paper", "gwo", "pso")
+# gsgwo: our reading (Smax 10) as the paper plans (W = 5, straight-line pack, r + margin);
+# gsgwo-guided: the same optimizer around the guide on the costmap (lethal below r, soft beyond); -paper: strict
+PLANNER_ORDER = ("gsgwo", "gsgwo-guided", "gsgwo-paper", "gwo", "pso")
 COLUMNS = ["planner", "path", "feasible", "mean_m", "best_m", "worst_m", "std_m", "mean_ratio", "best_ratio",
            "mean_ms", "paper_mean", "paper_best", "paper_worst", "paper_std"]
 
@@ -33,7 +33,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--runs", type=int, default=50, help="seeds per planner (default 50)")
     p.add_argument("--scenario", default="paper-s1", help="scenario name or file (default paper-s1)")
     p.add_argument("--resolution", type=float, default=0.05, help="grid cell [m] (default 0.05)")
-    p.add_argument("--planners", default=",".join(PLANNER_ORDER), help="comma-separated (default gsgwo,gsgwo-paper,gwo,pso)")
+    p.add_argument("--planners", default=",".join(PLANNER_ORDER), help="comma-separated (default " + ",".join(PLANNER_ORDER) + ")")
     p.add_argument("--out", default="logs/bench", help="folder for JSON and PNG (default logs/bench)")
     p.add_argument("--no-plot", action="store_true", help="skip the PNG")
 
@@ -72,7 +72,7 @@ def plot_paths(path: Path, scenario, grid, results: dict[str, list], shortest) -
               grid.origin[1], grid.origin[1] + grid.height * grid.resolution_m)
     ax.imshow(grid.occupied(), origin="lower", extent=extent, cmap="Greys", alpha=0.8)
     ax.plot(*shortest.points.T, "k--", lw=1.2, label=f"shortest {shortest.length_m:.3f} m")
-    colors = {"gsgwo": "tab:red", "gsgwo-unguided": "tab:purple", "gsgwo-paper": "tab:orange", "gwo": "tab:blue", "pso": "tab:green"}
+    colors = {"gsgwo": "tab:red", "gsgwo-guided": "tab:purple", "gsgwo-paper": "tab:orange", "gwo": "tab:blue", "pso": "tab:green"}
     for name, rs in results.items():
         ok = sorted((r for r in rs if r.feasible), key=lambda r: r.length_m)
         if not ok:
@@ -120,7 +120,7 @@ def main(args: argparse.Namespace) -> int:
         r["feasible"] = f"{r['feasible']}/{args.runs}"
     print_table(rows, COLUMNS, title=(
         f"Table 5 on {scenario.name}: {args.runs} seeds, W=5 N=20 K=100, inflation {config.inflation_m:.2f} m "
-        f"(gsgwo: lethal below {config.robot_radius_m:.2f} m, soft beyond, W from its guide); "
+        f"(gsgwo-guided: lethal below {config.robot_radius_m:.2f} m, soft beyond, W from its guide); "
         f"exact shortest {shortest.length_m:.4f} m (straight line "
         f"{math.dist(scenario.robot.start, scenario.robot.goal):.4f} m). Paper columns: its own map, MATLAB."))
     out = Path(args.out)

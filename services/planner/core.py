@@ -347,11 +347,12 @@ def guided_plan(grid: Grid | None, start, goal, planner: str, seed: int, config:
 
 
 # planner name -> optimizer name in wolfnav.planner.optimizers
-# "gsgwo" = our default reading (Smax = 10) around the guide on the costmap; "gsgwo-paper" = the
-# strict readings (Table 2's Smax = 20) as the paper plans (W fixed, straight-line pack, r + margin)
-# "gsgwo-unguided" = gsgwo as it planned before the guide (Table 5's former gsgwo rows)
-PLANNERS = {"gsgwo": "gsgwo", "gsgwo-unguided": "gsgwo", "gsgwo-paper": "gsgwo-paper", "gwo": "gwo", "pso": "pso"}
-GUIDED = ("gsgwo",)  # the planners that plan on the costmap around the guide
+# "gsgwo" = our default reading (Smax = 10), planned as the paper plans (W fixed, straight-line
+# pack, r + margin); "gsgwo-paper" = the strict readings (Table 2's Smax = 20), planned the same way;
+# "gsgwo-guided" = gsgwo's optimizer around the guide on the costmap. Opt-in, not the default: its
+# routes through the soft zone expose a controller collision on paper-dyn-4..6 (planner README).
+PLANNERS = {"gsgwo": "gsgwo", "gsgwo-guided": "gsgwo", "gsgwo-paper": "gsgwo-paper", "gwo": "gwo", "pso": "pso"}
+GUIDED = ("gsgwo-guided",)  # the planners that plan on the costmap around the guide
 
 
 @dataclass(frozen=True)

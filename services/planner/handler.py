@@ -230,7 +230,7 @@ class PlannerHandler:
         self.attempts += 1
         self._last_plan_s = m.to_sec(answer)
         start, nudged = (x, y), ""
-        inflation = self.planner.clearance_m  # the lethal radius for gsgwo, r + margin for the paper's
+        inflation = self.planner.clearance_m  # the lethal radius for gsgwo-guided, r + margin for the others
         if check_endpoints(self.grid, start, self.goal, inflation) == "start_occupied":
             free = nudge_start(self.grid, start, self.goal, inflation, self.nudge_m)
             if free is None:

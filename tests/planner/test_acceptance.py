@@ -23,7 +23,7 @@ def runs():
     cfg = PlannerConfig(robot_radius_m=sc.robot.radius_m)
     shortest = scenario_shortest_path(sc, cfg.inflation_m).length_m
     out = {name: [create_plan(grid, sc.robot.start, sc.robot.goal, name, s, cfg) for s in SEEDS]
-           for name in ("gsgwo-unguided", "gwo", "pso", "gsgwo")}
+           for name in ("gsgwo", "gwo", "pso", "gsgwo-guided")}
     return shortest, out
 
 
@@ -35,7 +35,7 @@ def test_exact_shortest_is_between_straight_line_and_paper_best(runs):
 
 def test_gsgwo_feasible_in_every_seed_and_within_3_percent(runs):
     shortest, out = runs
-    rs = out["gsgwo-unguided"]
+    rs = out["gsgwo"]
     assert all(r.feasible for r in rs)
     raw = np.mean([r.length_m for r in rs])
     post = np.mean([r.post_length_m for r in rs])
@@ -49,34 +49,34 @@ def test_refined_plans_come_within_1_5_percent(runs):
     """Shortcutting plus the pattern search (the published path): 50 seeds at 1.2% above the exact
     shortest path, every one feasible and no longer than the optimizer's (README.md)."""
     shortest, out = runs
-    rs = out["gsgwo-unguided"]
+    rs = out["gsgwo"]
     assert all(r.post_length_m <= r.length_m + 1e-9 for r in rs)
     assert np.mean([r.post_length_m for r in rs]) / shortest < 1.015
 
 
 def test_gsgwo_post_processed_mean_beats_gwo_and_pso(runs):
     _, out = runs
-    mean = {n: np.mean([r.post_length_m for r in rs if r.feasible]) for n, rs in out.items() if n != "gsgwo"}
-    assert mean["gsgwo-unguided"] < mean["gwo"] and mean["gsgwo-unguided"] < mean["pso"]
+    mean = {n: np.mean([r.post_length_m for r in rs if r.feasible]) for n, rs in out.items() if n != "gsgwo-guided"}
+    assert mean["gsgwo"] < mean["gwo"] and mean["gsgwo"] < mean["pso"]
 
 
 def test_gsgwo_raw_mean_beats_gwo_and_pso(runs):
     """The optimizer's own path (no shortcutting): gsgwo (Smax = 10) below GWO and PSO."""
     _, out = runs
-    mean = {n: np.mean([r.length_m for r in rs if r.feasible]) for n, rs in out.items() if n != "gsgwo"}
-    assert mean["gsgwo-unguided"] < mean["gwo"] and mean["gsgwo-unguided"] < mean["pso"]
+    mean = {n: np.mean([r.length_m for r in rs if r.feasible]) for n, rs in out.items() if n != "gsgwo-guided"}
+    assert mean["gsgwo"] < mean["gwo"] and mean["gsgwo"] < mean["pso"]
 
 
-def test_guided_gsgwo_is_feasible_and_shorter_than_the_unguided(runs):
-    """The default planner (guide + costmap: lethal below r = 0.2 m, soft cost beyond) plans every
-    seed, each no dearer than its own optimizer's path, and its mean published path is shorter than
-    the unguided planner's at r + margin (14.61 m in Table 5), within 1.5% of the exact shortest
+def test_guided_gsgwo_is_feasible_and_shorter_than_the_default(runs):
+    """The guided planner (guide + costmap: lethal below r = 0.2 m, soft cost beyond) plans every
+    seed, each no dearer than its own optimizer's path, and its mean published path is shorter than the
+    default planner's (gsgwo) at r + margin (14.61 m in Table 5), within 1.5% of the exact shortest
     path at r."""
     _, out = runs
-    rs = out["gsgwo"]
+    rs = out["gsgwo-guided"]
     assert all(r.feasible for r in rs)
     assert all(r.post_length_m <= r.fitness + 1e-9 for r in rs)  # cost = length + soft >= length
     post = np.mean([r.post_length_m for r in rs])
-    assert post < np.mean([r.post_length_m for r in out["gsgwo-unguided"]])
+    assert post < np.mean([r.post_length_m for r in out["gsgwo"]])
     sc = load_scenario("paper-s1")
     assert post / scenario_shortest_path(sc, sc.robot.radius_m).length_m < 1.015

@@ -67,7 +67,7 @@ def test_plan_around_a_disc_is_feasible_and_near_optimal(scenario_factory):
     sc = scenario_factory([dict(kind="circle", center=(5.0, 5.0), radius_m=1.5)])
     grid = rasterize(sc, 0.05)
     best = scenario_shortest_path(sc, 0.3).length_m
-    for name in ("gsgwo-unguided", "gwo", "pso"):
+    for name in ("gsgwo", "gwo", "pso"):
         r = create_plan(grid, sc.robot.start, sc.robot.goal, name, seed=1)
         assert r.feasible and r.reason == "" and r.planner == name and r.seed == 1
         assert r.waypoints.shape == (7, 2)
@@ -79,12 +79,12 @@ def test_plan_around_a_disc_is_feasible_and_near_optimal(scenario_factory):
 
 
 def test_guided_plan_around_a_disc_keeps_off_it_and_is_near_optimal(scenario_factory):
-    """The default planner: W from the guide (not 5), feasible at r, a little off the lethal edge
+    """The guided planner: W from the guide (not 5), feasible at r, a little off the lethal edge
     (the soft zone is paid), within 2% of the exact shortest path at r."""
     sc = scenario_factory([dict(kind="circle", center=(5.0, 5.0), radius_m=1.5)])
     grid = rasterize(sc, 0.05)
     best = scenario_shortest_path(sc, 0.2).length_m
-    r = create_plan(grid, sc.robot.start, sc.robot.goal, "gsgwo", seed=1)
+    r = create_plan(grid, sc.robot.start, sc.robot.goal, "gsgwo-guided", seed=1)
     assert r.feasible and r.waypoints.shape != (7, 2)
     assert tuple(r.post_waypoints[0]) == (1.0, 1.0) and tuple(r.post_waypoints[-1]) == (9.0, 9.0)
     assert best - 0.02 <= r.post_length_m <= best * 1.02
@@ -155,7 +155,7 @@ def test_door_of_2r_plus_10cm_is_planned_through_and_2r_minus_5cm_is_unreachable
     sc = scenario_factory(door_world(2 * r + 0.1), start=(2.0, 2.0), goal=(8.0, 8.0), radius=r)
     grid = rasterize(sc, 0.05)
     for seed in (0, 1):
-        res = create_plan(grid, sc.robot.start, sc.robot.goal, "gsgwo", seed)
+        res = create_plan(grid, sc.robot.start, sc.robot.goal, "gsgwo-guided", seed)
         assert res.feasible
         P = res.post_waypoints
         assert PathCost(clearance_field(grid), sc.robot.start, sc.robot.goal, r).feasible(P)
@@ -164,7 +164,7 @@ def test_door_of_2r_plus_10cm_is_planned_through_and_2r_minus_5cm_is_unreachable
         assert 4.5 + r <= x <= 5.0 - r
     assert create_plan(grid, sc.robot.start, sc.robot.goal, "gsgwo-paper").reason == "unreachable"
     closed = rasterize(scenario_factory(door_world(2 * r - 0.05), start=(2.0, 2.0), goal=(8.0, 8.0)), 0.05)
-    res = create_plan(closed, (2.0, 2.0), (8.0, 8.0), "gsgwo")
+    res = create_plan(closed, (2.0, 2.0), (8.0, 8.0), "gsgwo-guided")
     assert not res.feasible and res.reason == "unreachable"
 
 
@@ -189,8 +189,8 @@ def test_30m_map_with_60_obstacles_gets_a_feasible_plan_and_same_seed_same_plan(
     obs, start, goal = clutter_world(30.0, 60, seed=3)
     sc = scenario_factory(obs, start=start, goal=goal, bounds=(0.0, 0.0, 30.0, 30.0))
     grid = rasterize(sc, 0.05)
-    a = create_plan(grid, start, goal, "gsgwo", seed=4)
-    b = create_plan(grid, start, goal, "gsgwo", seed=4)
+    a = create_plan(grid, start, goal, "gsgwo-guided", seed=4)
+    b = create_plan(grid, start, goal, "gsgwo-guided", seed=4)
     assert a.feasible and np.array_equal(a.post_waypoints, b.post_waypoints) and a.fitness == b.fitness
     assert PathCost(clearance_field(grid), start, goal, 0.2).feasible(a.post_waypoints)
     assert a.post_length_m < 1.2 * math.dist(start, goal)  # (the exact visibility graph is too slow here)

@@ -122,7 +122,7 @@ def test_kernel_equals_numpy_in_plans(kernel, s1, monkeypatch):
     monkeypatch.setattr(PathCost, "__call__", checked)
     config = PlannerConfig(robot_radius_m=sc.robot.radius_m, iterations=40)
     grid = rasterize(sc, 0.05)
-    for planner in ("gsgwo-unguided", "pso", "gsgwo"):
+    for planner in ("gsgwo", "pso", "gsgwo-guided"):
         create_plan(grid, sc.robot.start, sc.robot.goal, planner, 1, config)
     assert len(calls) > 100
 

@@ -68,11 +68,11 @@ def _door_file(tmp_path, width_m):
 
 
 def test_plan_json_through_a_door_of_2r_plus_10cm_not_2r_minus_5cm(tmp_path, capsys):
-    code, out, _ = _run(["plan", str(_door_file(tmp_path, 0.5)), "--json"], capsys)
+    code, out, _ = _run(["plan", str(_door_file(tmp_path, 0.5)), "--planner", "gsgwo-guided", "--json"], capsys)
     doc = json.loads(out)
     assert code == 0 and doc["feasible"] is True and doc["load_ms"] >= 0
     assert doc["waypoints"][0] == [1.0, 1.0] and doc["waypoints"][-1] == [8.0, 8.0]
-    code, out, _ = _run(["plan", str(_door_file(tmp_path, 0.35)), "--json"], capsys)
+    code, out, _ = _run(["plan", str(_door_file(tmp_path, 0.35)), "--planner", "gsgwo-guided", "--json"], capsys)
     doc = json.loads(out)
     assert code == 1 and doc["feasible"] is False and doc["reason"] == "unreachable"
 

@@ -214,8 +214,8 @@ HUGGING = (1.65, 2.0)  # 0.25 m left of paper-s1's first box: outside the robot 
 
 
 def test_a_start_in_the_soft_zone_is_planned_from_as_it_is():
-    """gsgwo's lethal zone ends at the robot radius: 0.25 m off the box needs no nudge."""
-    h = planned(lockstep=True)
+    """gsgwo-guided's lethal zone ends at the robot radius: 0.25 m off the box needs no nudge."""
+    h = planned(planner="gsgwo-guided", lockstep=True)
     h.handle("odom", odom_msg(2.5, HUGGING))
     out = by_key(h.handle("controller/status", status_msg(2.5)))
     st, xy = out["planner/status"], m.path_xy(out["plan"])
@@ -224,8 +224,7 @@ def test_a_start_in_the_soft_zone_is_planned_from_as_it_is():
 
 
 def test_a_start_inside_the_inflation_is_nudged_free_and_the_path_begins_at_the_pose():
-    # the paper's planner (r + margin); only the request plans (the pose may be > STRAY_M off the first plan)
-    h = planned(planner="gsgwo-paper", lockstep=True)
+    h = planned(lockstep=True)  # only the request plans (the pose may be > STRAY_M off the first plan)
     infl = h.planner.config.inflation_m
     assert check_endpoints(GRID, HUGGING, GOAL, infl) == "start_occupied"  # what the core says alone
     h.handle("odom", odom_msg(2.5, HUGGING))
