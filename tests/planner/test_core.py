@@ -45,9 +45,11 @@ def test_statuses_start_goal_occupied_and_no_map(scenario_factory):
     grid = rasterize(sc, 0.05)
     assert create_plan(grid, (5.0, 5.0), (9.0, 9.0)).reason == "start_occupied"
     assert create_plan(grid, (1.0, 1.0), (5.5, 5.0)).reason == "goal_occupied"
-    assert create_plan(grid, (1.0, 1.0), (6.15, 5.0)).reason == "goal_occupied"  # within the lethal zone
-    assert create_plan(grid, (1.0, 1.0), (6.25, 5.0)).feasible  # in the soft zone: allowed, paid
-    assert create_plan(grid, (1.0, 1.0), (6.25, 5.0), "gsgwo-paper").reason == "goal_occupied"  # r + margin
+    assert create_plan(grid, (1.0, 1.0), (6.2, 5.0)).reason == "goal_occupied"  # within the inflation
+    # the guided planner: lethal below r only; the soft zone beyond is allowed, and paid
+    assert create_plan(grid, (1.0, 1.0), (6.15, 5.0), "gsgwo-guided").reason == "goal_occupied"
+    assert create_plan(grid, (1.0, 1.0), (6.25, 5.0), "gsgwo-guided").feasible
+    assert create_plan(grid, (1.0, 1.0), (6.25, 5.0)).reason == "goal_occupied"  # r + margin
     assert create_plan(grid, (-3.0, 1.0), (9.0, 9.0)).reason == "start_occupied"  # off the map
     assert create_plan(None, (1.0, 1.0), (9.0, 9.0)).reason == "no_map"
     r = create_plan(grid, (5.0, 5.0), (9.0, 9.0))
