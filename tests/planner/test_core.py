@@ -6,7 +6,8 @@ import pytest
 
 from wolfnav.mapgrid import Grid
 from wolfnav.mapserver.raster import rasterize
-from wolfnav.planner.core import PlannerConfig, create_plan, get_planner, initial_pack, seeded_pack
+from wolfnav.planner.core import (PlannerConfig, create_plan, get_planner, guide_path, initial_pack, seeded_pack,
+                                  soft_costs)
 from wolfnav.planner.pathcost import PathCost, clearance_field
 from wolfnav.bench.shortest import scenario_shortest_path
 
@@ -45,6 +46,10 @@ def test_statuses_start_goal_occupied_and_no_map(scenario_factory):
     assert create_plan(grid, (5.0, 5.0), (9.0, 9.0)).reason == "start_occupied"
     assert create_plan(grid, (1.0, 1.0), (5.5, 5.0)).reason == "goal_occupied"
     assert create_plan(grid, (1.0, 1.0), (6.2, 5.0)).reason == "goal_occupied"  # within the inflation
+    # the guided planner: lethal below r only; the soft zone beyond is allowed, and paid
+    assert create_plan(grid, (1.0, 1.0), (6.15, 5.0), "gsgwo-guided").reason == "goal_occupied"
+    assert create_plan(grid, (1.0, 1.0), (6.25, 5.0), "gsgwo-guided").feasible
+    assert create_plan(grid, (1.0, 1.0), (6.25, 5.0)).reason == "goal_occupied"  # r + margin
     assert create_plan(grid, (-3.0, 1.0), (9.0, 9.0)).reason == "start_occupied"  # off the map
     assert create_plan(None, (1.0, 1.0), (9.0, 9.0)).reason == "no_map"
     r = create_plan(grid, (5.0, 5.0), (9.0, 9.0))
@@ -73,6 +78,19 @@ def test_plan_around_a_disc_is_feasible_and_near_optimal(scenario_factory):
         assert best - 1e-6 <= r.post_length_m <= r.length_m <= best * 1.05
         cost = PathCost(clearance_field(grid), sc.robot.start, sc.robot.goal, 0.3)
         assert cost.feasible(r.post_waypoints) and cost.feasible(r.waypoints)
+
+
+def test_guided_plan_around_a_disc_keeps_off_it_and_is_near_optimal(scenario_factory):
+    """The guided planner: W from the guide (not 5), feasible at r, a little off the lethal edge
+    (the soft zone is paid), within 2% of the exact shortest path at r."""
+    sc = scenario_factory([dict(kind="circle", center=(5.0, 5.0), radius_m=1.5)])
+    grid = rasterize(sc, 0.05)
+    best = scenario_shortest_path(sc, 0.2).length_m
+    r = create_plan(grid, sc.robot.start, sc.robot.goal, "gsgwo-guided", seed=1)
+    assert r.feasible and r.waypoints.shape != (7, 2)
+    assert tuple(r.post_waypoints[0]) == (1.0, 1.0) and tuple(r.post_waypoints[-1]) == (9.0, 9.0)
+    assert best - 0.02 <= r.post_length_m <= best * 1.02
+    assert PathCost(clearance_field(grid), sc.robot.start, sc.robot.goal, 0.2).feasible(r.post_waypoints)
 
 
 def test_same_seed_same_plan_and_planner_interface(scenario_factory):
@@ -121,3 +139,65 @@ def test_restart_pack_is_seeded_around_the_best_path():
     assert not np.array_equal(out[1], out[2])
     assert np.all(out[5:] == 0.0)  # the rest of the fresh pack is kept
     assert out.shape == init.shape and not np.shares_memory(out, init)
+
+
+def door_world(width_m: float, radius_m: float = 0.2):
+    """A 0.2 m wall across a 10 m map at y = 5 with one door [4.5, 4.5 + width] (edges on cell
+    boundaries at 0.05 m, so the grid holds the door's width exactly)."""
+    left = dict(kind="box", center=(2.25, 5.0), size=(4.5, 0.2), angle_rad=0.0)
+    x1 = 4.5 + width_m
+    right = dict(kind="box", center=(0.5 * (x1 + 10.0), 5.0), size=(10.0 - x1, 0.2), angle_rad=0.0)
+    return [left, right]
+
+
+def test_door_of_2r_plus_10cm_is_planned_through_and_2r_minus_5cm_is_unreachable(scenario_factory):
+    """Lethal below r, not r + margin: a 0.5 m door passes a 0.2 m robot (the paper's planner at
+    r + 0.1 m finds it closed), a 0.35 m door does not, proven by the guide's search."""
+    r = 0.2
+    sc = scenario_factory(door_world(2 * r + 0.1), start=(2.0, 2.0), goal=(8.0, 8.0), radius=r)
+    grid = rasterize(sc, 0.05)
+    for seed in (0, 1):
+        res = create_plan(grid, sc.robot.start, sc.robot.goal, "gsgwo-guided", seed)
+        assert res.feasible
+        P = res.post_waypoints
+        assert PathCost(clearance_field(grid), sc.robot.start, sc.robot.goal, r).feasible(P)
+        i = int(np.flatnonzero((P[:-1, 1] < 5.0) & (P[1:, 1] >= 5.0))[0])  # the segment crossing the wall
+        x = P[i, 0] + (5.0 - P[i, 1]) / (P[i + 1, 1] - P[i, 1]) * (P[i + 1, 0] - P[i, 0])
+        assert 4.5 + r <= x <= 5.0 - r
+    assert create_plan(grid, sc.robot.start, sc.robot.goal, "gsgwo-paper").reason == "unreachable"
+    closed = rasterize(scenario_factory(door_world(2 * r - 0.05), start=(2.0, 2.0), goal=(8.0, 8.0)), 0.05)
+    res = create_plan(closed, (2.0, 2.0), (8.0, 8.0), "gsgwo-guided")
+    assert not res.feasible and res.reason == "unreachable"
+
+
+def clutter_world(size_m: float, count: int, seed: int):
+    """count discs and boxes uniformly over a size_m square, none within 1 m of start or goal."""
+    rng = np.random.default_rng(seed)
+    start, goal = (1.0, 1.0), (size_m - 1.0, size_m - 1.0)
+    obs = []
+    while len(obs) < count:
+        c = rng.uniform(1.0, size_m - 1.0, 2)
+        if min(np.hypot(*(c - start)), np.hypot(*(c - goal))) < 1.8:
+            continue
+        if rng.random() < 0.5:
+            obs.append(dict(kind="circle", center=tuple(c), radius_m=float(rng.uniform(0.2, 0.8))))
+        else:
+            obs.append(dict(kind="box", center=tuple(c), size=tuple(rng.uniform(0.3, 1.6, 2)),
+                            angle_rad=float(rng.uniform(0, np.pi))))
+    return obs, start, goal
+
+
+def test_30m_map_with_60_obstacles_gets_a_feasible_plan_and_same_seed_same_plan(scenario_factory):
+    obs, start, goal = clutter_world(30.0, 60, seed=3)
+    sc = scenario_factory(obs, start=start, goal=goal, bounds=(0.0, 0.0, 30.0, 30.0))
+    grid = rasterize(sc, 0.05)
+    a = create_plan(grid, start, goal, "gsgwo-guided", seed=4)
+    b = create_plan(grid, start, goal, "gsgwo-guided", seed=4)
+    assert a.feasible and np.array_equal(a.post_waypoints, b.post_waypoints) and a.fitness == b.fitness
+    assert PathCost(clearance_field(grid), start, goal, 0.2).feasible(a.post_waypoints)
+    assert a.post_length_m < 1.2 * math.dist(start, goal)  # (the exact visibility graph is too slow here)
+    # never worse than the guide, in the planner's own cost (length + soft zone)
+    inflation = PlannerConfig().costmap()
+    cost = PathCost(clearance_field(grid), start, goal, 0.2, soft=soft_costs(grid, inflation))
+    guide = guide_path(grid, start, goal, inflation, cost)
+    assert cost.cost_of_points(a.post_waypoints[None])[0] <= cost.cost_of_points(guide[None])[0] + 1e-9
