@@ -68,7 +68,8 @@ def serve(node: Node, sim: Sim, rate: float, lockstep_timeout_s: float = LOCKSTE
 
     def feed(event) -> None:
         if event is not None:
-            publish(handler.on_message(event.key, event.msg))
+            with node.guard(event.key):
+                publish(handler.on_message(event.key, event.msg))
 
     if handler.lockstep:
         _wait_for_plan(node, handler, publish, feed)

@@ -5,9 +5,15 @@ Transport and logic stay apart (the dora-rs seam): subscriber callbacks only dec
 the service's loop takes `Event`s from `node.next_event()` and hands them to its handler, so a
 test or a replay can feed the same handler recorded events without any zenoh.
 
-Bad payloads (garbage, truncated, wrong type, NaN/inf where a value must be finite) are dropped,
-counted per key in `node.dropped`, and logged at most once a second per key. They never raise
-into the service.
+Bad payloads (garbage, truncated, wrong type, NaN/inf where a value must be finite, or failing
+the semantic checks of wolfnav.schemas.validate: sizes, ranges, positions within the world limit)
+are dropped, counted per key in `node.dropped`, and logged at most once a second per key. They
+never raise into the service.
+
+A service loop hands each event to its handler inside `with node.guard(event.key):`, so that an
+exception from the handler for one message (a bug, or input no check foresaw) is logged with the
+key and the traceback (at most once a second per key), counted in `node.handler_errors[key]`, and
+that message dropped: the loop goes on with the next one.
 """
 from __future__ import annotations
 
@@ -16,13 +22,14 @@ import queue
 import threading
 import time
 from collections import Counter
+from contextlib import contextmanager
 from dataclasses import dataclass
-from typing import Any, Callable, Iterable
+from typing import Any, Callable, Iterable, Iterator
 
 import zenoh
 import zenoh.ext as zext
 
-from wolfnav.schemas import codec
+from wolfnav.schemas import codec, validate
 from wolfnav import topics
 from wolfnav.bus.config import BusOptions
 from wolfnav.bus.stopsignal import on_stop_signals
@@ -98,7 +105,7 @@ class Node:
         self.strict = strict
         self.dropped: Counter[str] = Counter()
         self.received: Counter[str] = Counter()
-        self.handler_errors = 0
+        self.handler_errors: Counter[str] = Counter()  # per key: handler or callback exceptions
         self.stop = threading.Event()
         self._warn = _RateLimitedLog()
         self._events: "queue.Queue[Event]" = queue.Queue(maxsize=queue_size)
@@ -166,16 +173,15 @@ class Node:
         def on_sample(sample: zenoh.Sample) -> None:
             now = time.monotonic_ns()
             try:
-                msg = codec.decode(t.type, sample.payload.to_bytes())
+                msg = validate.decode(t.type, sample.payload.to_bytes())
             except codec.DecodeError as exc:
-                self.dropped[key] += 1
-                self._warn(key, f"{self.service}: dropped a bad payload on {key!r} ({self.dropped[key]} so far): {exc}")
+                self.note_dropped(key, "a bad payload", str(exc))
                 return
             self.received[key] += 1
             try:
                 deliver(Event(key, msg, now))
             except Exception:  # a callback bug must not kill zenoh's thread or the service
-                self.handler_errors += 1
+                self.handler_errors[key] += 1
                 self._warn(key + "#cb", f"{self.service}: callback for {key!r} raised:\n" + _tb())
 
         self._declare(self.full_key(key), on_sample, history=t.latched)
@@ -191,7 +197,7 @@ class Node:
             try:
                 callback(self.bare_key(str(sample.key_expr)), sample.payload.to_bytes(), time.monotonic_ns())
             except Exception:
-                self.handler_errors += 1
+                self.handler_errors["raw"] += 1
                 self._warn("raw#cb", f"{self.service}: raw callback raised:\n" + _tb())
 
         self._declare(self.full_key(keyexpr), on_sample, history=history)
@@ -204,6 +210,29 @@ class Node:
         else:
             sub = self.session.declare_subscriber(full, on_sample)
         self._entities.append(sub)
+
+    def note_dropped(self, key: str, what: str, why: str = "", count_as: str | None = None) -> None:
+        """Count a message on `key` that the service will not handle (under `count_as`, default
+        the key) and log what and why, at most once a second per counter."""
+        name = count_as or key
+        self.dropped[name] += 1
+        self._warn(name, f"{self.service}: dropped {what} on {key!r} ({self.dropped[name]} so far)"
+                   + (f": {why}" if why else ""))
+
+    def has_queued(self, key: str) -> bool:
+        """Whether an event of `key` waits in the queue (a newer one than those being handled)."""
+        with self._events.mutex:
+            return any(e.key == key for e in self._events.queue)
+
+    @contextmanager
+    def guard(self, key: str) -> Iterator[None]:
+        """Run one message's handling; an exception is logged with `key`, counted, and swallowed."""
+        try:
+            yield
+        except Exception:
+            self.handler_errors[key] += 1
+            self._warn(key + "#handler", f"{self.service}: handling a message on {key!r} raised "
+                                         f"({self.handler_errors[key]} so far); the message is dropped:\n" + _tb())
 
     def _enqueue(self, event: Event) -> None:
         try:

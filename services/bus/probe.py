@@ -102,7 +102,8 @@ def cmd_echo(args) -> dict:
     while not node.stop.is_set():
         ev = node.next_event(0.1)
         if ev is not None:
-            echo[ev.key].put(codec.encode(topics.type_of(ev.key), ev.msg))
+            with node.guard(ev.key):
+                echo[ev.key].put(codec.encode(topics.type_of(ev.key), ev.msg))
     out = {"dropped": dict(node.dropped), "received": dict(node.received)}
     node.close()
     return out

@@ -9,6 +9,8 @@ bounded waits, handling other events meanwhile (scans queue behind):
 - with --lockstep, the replan handshake: a step that asks for a replan has published its status;
   its cmd_vel waits up to REPLAN_WAIT_S for the planner's answer (handler.awaiting_replan);
 - with --lockstep, a scan without plan or goal waits up to PLAN_WAIT_S for them (handler.waiting_plan).
+A scan is dropped (counted in node.dropped["scan#superseded"]) when a newer one is already queued:
+a controller that fell behind (stopped, starved of CPU) answers the newest scan only.
 """
 from __future__ import annotations
 
@@ -110,15 +112,22 @@ def serve(node: Node, handler: ControllerHandler, odom_wait_s: float | None = No
         event = later.popleft() if later else node.next_event(timeout_s=0.5)
         if event is None:
             continue
-        if event.key == "scan":
-            _wait(node, handler, lambda: handler.has_odom_at(event.msg.header.stamp), later, odom_wait_s, publish)
-        publish(handler.handle(event.key, event.msg))
-        if handler.waiting_plan is not None:  # lockstep: the first plan is on its way
-            if not _wait(node, handler, lambda: handler.waiting_plan is None, later, PLAN_WAIT_S, publish):
-                publish(handler.plan_timeout())
-        if handler.awaiting_replan is not None:  # lockstep: the status went out, the cmd_vel waits
-            if not _wait(node, handler, lambda: handler.awaiting_replan is None, later, replan_wait_s, publish):
-                publish(handler.replan_timeout())
+        if event.key == "scan" and (later or node.has_queued("scan")):
+            # A newer scan is already here (the controller fell behind: a stop, a slow step):
+            # answering this one would steer by the past and flood the base with stale commands.
+            node.note_dropped("scan", "a scan older than the newest one", count_as="scan#superseded")
+            continue
+        with node.guard(event.key):
+            if event.key == "scan":
+                _wait(node, handler, lambda: handler.has_odom_at(event.msg.header.stamp), later, odom_wait_s,
+                      publish)
+            publish(handler.handle(event.key, event.msg))
+            if handler.waiting_plan is not None:  # lockstep: the first plan is on its way
+                if not _wait(node, handler, lambda: handler.waiting_plan is None, later, PLAN_WAIT_S, publish):
+                    publish(handler.plan_timeout())
+            if handler.awaiting_replan is not None:  # lockstep: the status went out, the cmd_vel waits
+                if not _wait(node, handler, lambda: handler.awaiting_replan is None, later, replan_wait_s, publish):
+                    publish(handler.replan_timeout())
     return 0
 
 
@@ -135,7 +144,8 @@ def _wait(node: Node, handler: ControllerHandler, done, later: deque, wait_s: fl
         if event.key == "scan":
             later.append(event)
         else:
-            publish(handler.handle(event.key, event.msg))
+            with node.guard(event.key):
+                publish(handler.handle(event.key, event.msg))
     return True
 
 

@@ -59,8 +59,9 @@ def serve(node: Node, handler: PlannerHandler) -> int:
         event = node.next_event(timeout_s=0.5)
         if event is None:
             continue
-        for key, msg in handler.handle(event.key, event.msg):
-            pubs[key].put(msg)
+        with node.guard(event.key):
+            for key, msg in handler.handle(event.key, event.msg):
+                pubs[key].put(msg)
     return 0
 
 

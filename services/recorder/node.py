@@ -74,16 +74,19 @@ def record(node: Node, path: str, flush_s: float, meta: dict[str, str]) -> int:
         except queue.Empty:
             item = None
         if item is not None:
-            rec.on_message(*item)
+            with node.guard(item[0]):
+                rec.on_message(*item)
         rec.tick(time.monotonic_ns())
     # stopping: nothing more is taken; whatever is still queued goes in
     with gate:
         closing = True
     while True:
         try:
-            rec.on_message(*inbox.get_nowait())
+            item = inbox.get_nowait()
         except queue.Empty:
             break
+        with node.guard(item[0]):
+            rec.on_message(*item)
     rec.finish()
     counts = ", ".join(f"{k} {rec.received[k]}/{rec.written[k]}" for k in sorted(rec.written))
     log.info("finished %s: received/written per key: %s", path, counts or "nothing")

@@ -11,7 +11,7 @@ import logging
 import os
 import queue
 
-from wolfnav.schemas import codec
+from wolfnav.schemas import codec, validate
 from wolfnav import topics
 from wolfnav.bus.node import Node
 from wolfnav.bus.service import add_service_arguments, run_service
@@ -42,11 +42,12 @@ def serve(node: Node, viz: RerunLogger) -> int:
         if t is None:
             continue
         try:
-            msg = codec.decode(t.type, payload, check_finite=False)
+            msg = validate.decode(t.type, payload)
         except codec.DecodeError:
             node.dropped[key] += 1
             continue
-        shown += viz.log_message(key, msg)
+        with node.guard(key):
+            shown += viz.log_message(key, msg)
     viz.rec.flush()
     log.info("logged %d messages to Rerun", shown)
     return 0
