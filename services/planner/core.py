@@ -6,8 +6,9 @@ A path is W intermediate waypoints between start and goal; the optimizer (gsgwo,
 `PLANNERS`) searches the 2W coordinates inside the map's box for the least `PathCost`, expressed
 as offsets from W points on the straight line (`PlannerConfig.relative`; why: README.md). The steps:
 
-1. checks, each with its reason: `no_map`, `start_occupied`, `goal_occupied` (outside the map or
-   closer than r_infl = robot radius + margin to an obstacle), `unreachable` (start and goal in
+1. checks, each with its reason: `no_map`, `start_outside_map`, `goal_outside_map` (off the grid),
+   `start_occupied`, `goal_occupied` (closer than r_infl = robot radius + margin to an obstacle),
+   `unreachable` (start and goal in
    different connected components of the free inflated space; cheap, so a walled-in goal fails fast);
 2. the initial pack (`initial_pack`): bowed lines around the straight line start -> goal;
 3. the optimizer; if its best path is infeasible, up to `restarts` more runs with the same generator;
@@ -30,7 +31,8 @@ from wolfnav.planner import optimizers
 from wolfnav.planner.pathcost import PathCost, clearance_field, free_labels, polyline_length
 from wolfnav.planner.postprocess import refine, shortcut
 
-REASONS = ("start_occupied", "goal_occupied", "no_map", "unreachable", "no_feasible_path")
+REASONS = ("start_outside_map", "goal_outside_map", "start_occupied", "goal_occupied", "no_map", "unreachable",
+           "no_feasible_path")
 
 
 @dataclass(frozen=True)
@@ -167,7 +169,9 @@ def check_endpoints(grid: Grid | None, start, goal, inflation_m: float) -> str:
         return "no_map"
     cf = clearance_field(grid)
     for name, p in (("start", start), ("goal", goal)):
-        if not cf.contains(p) or cf.lookup(np.array([p[0]]), np.array([p[1]]))[0] < inflation_m:
+        if not cf.contains(p):
+            return f"{name}_outside_map"
+        if cf.lookup(np.array([p[0]]), np.array([p[1]]))[0] < inflation_m:
             return f"{name}_occupied"
     labels = free_labels(grid, inflation_m)
     (rs, cs), (rg, cg) = grid.world_to_cell(np.array([start, goal], dtype=float))

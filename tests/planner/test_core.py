@@ -73,7 +73,8 @@ def test_statuses_start_goal_occupied_and_no_map(scenario_factory):
     assert create_plan(grid, (5.0, 5.0), (9.0, 9.0)).reason == "start_occupied"
     assert create_plan(grid, (1.0, 1.0), (5.5, 5.0)).reason == "goal_occupied"
     assert create_plan(grid, (1.0, 1.0), (6.2, 5.0)).reason == "goal_occupied"  # within the inflation
-    assert create_plan(grid, (-3.0, 1.0), (9.0, 9.0)).reason == "start_occupied"  # off the map
+    assert create_plan(grid, (-3.0, 1.0), (9.0, 9.0)).reason == "start_outside_map"
+    assert create_plan(grid, (1.0, 1.0), (30.0, 5.0)).reason == "goal_outside_map"  # issue 18 item 10
     assert create_plan(None, (1.0, 1.0), (9.0, 9.0)).reason == "no_map"
     r = create_plan(grid, (5.0, 5.0), (9.0, 9.0))
     assert not r.feasible and r.waypoints.shape == (0, 2) and math.isnan(r.length_m)
