@@ -32,6 +32,7 @@ from wolfnav.netutil import free_port
 
 STARTUP_TIMEOUT_S = 60.0  # wall seconds for every service to show its liveliness token
 STALL_TIMEOUT_S = 30.0  # wall seconds without sim/status before the run counts as stalled
+SETTLE_WAIT_S = 2.0  # wall seconds a run-ending sim/status waits for the odom of its stamp
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
@@ -178,17 +179,20 @@ def main(args: argparse.Namespace) -> int:
         log.info("all services up on %s; driving %s with %s + %s at rate %g", endpoint, scenario.name,
                  args.planner, args.controller, args.rate)
 
-        last_status_wall = time.monotonic()
+        last_status_wall = pending_wall = time.monotonic()
         while not node.stop.is_set() and not monitor.outcome.done:
             ev = node.next_event(0.1)
             if ev is not None:
-                {"sim/status": monitor.on_sim_status, "odom": monitor.on_odom,
-                 "planner/status": monitor.on_planner_status,
-                 "controller/status": monitor.on_controller_status}[ev.key](ev.msg)
+                with node.guard(ev.key):
+                    monitor.handle(ev.key, ev.msg)
                 if ev.key == "sim/status":
                     last_status_wall = time.monotonic()
             progress.show(monitor.progress_line())
             now = time.monotonic()
+            if not monitor.pending:
+                pending_wall = now
+            elif now - pending_wall > SETTLE_WAIT_S:  # the odom of the deciding stamp never came
+                monitor.settle()
             if now - last_status_wall > STALL_TIMEOUT_S:
                 monitor.finish(False, f"no sim/status for {STALL_TIMEOUT_S:g} s of wall time")
             for s in services:

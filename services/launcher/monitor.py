@@ -1,15 +1,27 @@
 """The run's referee, pure: fed sim/status, odom, planner/status and controller/status messages,
 it says how the run stands and when it is over. No zenoh, no clocks but the stamps.
+
+The run ends on what sim/status reports at a stamp t (goal reached, a contact, the timeout), but
+only once the odom stamped t is in (the sim publishes one at every status instant, before the
+status; other keys may overtake it on the way): then
+- a goal claim counts only when that ground-truth pose is within the goal tolerance of the goal,
+  whatever sim/status says (a stale or foreign sim/status cannot end a run as a success);
+- path_length_m is the same for the same run: the sum of the position steps between odoms in stamp
+  order up to t, not of whichever odoms happened to arrive before the status.
+The launcher calls `settle()` when that odom does not come within a bounded wait (a dead sim): the
+claims are then judged on the latest pose.
 """
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
 
-from wolfnav.schemas.messages import odom_state, to_sec
+from wolfnav.schemas.messages import odom_state, to_ns, to_sec
 
 # Planner statuses that mean no plan can ever come for this goal.
-FATAL_PLAN_STATUSES = {"start_occupied", "goal_occupied", "unreachable", "no_feasible_path"}
+FATAL_PLAN_STATUSES = {"start_occupied", "goal_occupied", "start_outside_map", "goal_outside_map", "unreachable",
+                       "no_feasible_path"}
+GOAL_EPS_M = 1e-9  # the sim and the monitor compare the same floats; this only absorbs rounding
 
 
 @dataclass
@@ -17,6 +29,15 @@ class Outcome:
     done: bool = False
     reached: bool = False
     reason: str = ""  # goal_reached | collision | timeout | planner:<status> | ...
+
+
+@dataclass
+class _Claim:
+    """An end of the run that sim/status reported at stamp `ns`, waiting for the odom of `ns`."""
+
+    ns: int
+    reached: bool
+    reason: str
 
 
 @dataclass
@@ -31,7 +52,6 @@ class RunMonitor:
     x: float = math.nan
     y: float = math.nan
     v: float = 0.0
-    path_length_m: float = 0.0
     min_clearance_m: float = math.inf
     collisions: int = 0
     last_contact: str = ""
@@ -39,16 +59,33 @@ class RunMonitor:
     planner_reason: str = ""
     plans: int = 0
     controller_status: str = ""
+    rejected_goal_claims: int = 0  # sim/status said goal_reached while the odom there was not
+    notes: list[str] = field(default_factory=list)
     outcome: Outcome = field(default_factory=Outcome)
+    track: dict[int, tuple[float, float]] = field(default_factory=dict)  # odom stamp ns -> (x, y)
+    claims: list[_Claim] = field(default_factory=list)
+    end_ns: int | None = None  # stamp the run ended at, when a sim/status ended it
+    _odom_ns: int = -1
+
+    def handle(self, key: str, msg) -> None:
+        """Dispatch one decoded message by its bus key."""
+        on = {"sim/status": self.on_sim_status, "odom": self.on_odom, "planner/status": self.on_planner_status,
+              "controller/status": self.on_controller_status}.get(key)
+        if on is not None:
+            on(msg)
 
     def on_odom(self, msg) -> None:
+        ns = to_ns(msg.header.stamp)
         x, y, _, v, _ = odom_state(msg)
-        if not math.isnan(self.x):
-            self.path_length_m += math.hypot(x - self.x, y - self.y)
-        self.x, self.y, self.v = x, y, v
+        self.track[ns] = (x, y)  # a republished copy of a stamp is the same pose
+        if ns >= self._odom_ns:
+            self._odom_ns = ns
+            self.x, self.y, self.v = x, y, v
+        self._judge_claims()
 
     def on_sim_status(self, msg) -> None:
         self.t = to_sec(msg.header.stamp)
+        ns = to_ns(msg.header.stamp)
         if msg.running and self.t_start is None:
             self.t_start = self.t
         if msg.running:
@@ -57,12 +94,12 @@ class RunMonitor:
             self.collisions = msg.collisions
             self.last_contact = msg.last_contact
             if self.stop_on_collision:
-                self.finish(False, f"collision with {msg.last_contact or 'something'}")
-        if msg.goal_reached and self.t_goal is None:
-            self.t_goal = self.t
-            self.finish(True, "goal_reached")
-        if self.t >= self.timeout_s and not self.outcome.done:
-            self.finish(False, f"timeout after {self.timeout_s:g} s of sim time")
+                self._claim(ns, False, f"collision with {msg.last_contact or 'something'}")
+        if msg.goal_reached:
+            self._claim(ns, True, "goal_reached")
+        if self.t >= self.timeout_s:
+            self._claim(ns, False, f"timeout after {self.timeout_s:g} s of sim time")
+        self._judge_claims()
 
     def on_planner_status(self, msg) -> None:
         self.planner_status, self.planner_reason = msg.status, msg.reason
@@ -77,6 +114,64 @@ class RunMonitor:
     def finish(self, reached: bool, reason: str) -> None:
         if not self.outcome.done:
             self.outcome = Outcome(True, reached, reason)
+
+    # -- claims of sim/status, judged on the odom of their stamp ----------------------------
+
+    @property
+    def pending(self) -> bool:
+        """A sim/status ended the run but the odom of its stamp is not in yet."""
+        return bool(self.claims) and not self.outcome.done
+
+    def settle(self) -> None:
+        """Judge the waiting claims on the latest pose (the launcher waited long enough)."""
+        self._judge_claims(latest_if_missing=True)
+
+    def _claim(self, ns: int, reached: bool, reason: str) -> None:
+        if not self.outcome.done and not any(c.ns == ns and c.reached == reached for c in self.claims):
+            self.claims.append(_Claim(ns, reached, reason))
+
+    def _judge_claims(self, latest_if_missing: bool = False) -> None:
+        while self.claims and not self.outcome.done:
+            claim = self.claims[0]
+            pose = self._pose_at(claim.ns)
+            if pose is None and latest_if_missing and not math.isnan(self.x):
+                pose = (self.x, self.y)
+            if pose is None and not latest_if_missing:
+                return  # its odom is still on the way
+            self.claims.pop(0)
+            t = claim.ns * 1e-9
+            if claim.reached:
+                d = math.hypot(pose[0] - self.goal[0], pose[1] - self.goal[1]) if pose is not None else math.inf
+                if not d <= self.goal_tolerance_m + GOAL_EPS_M:
+                    self.rejected_goal_claims += 1
+                    self.notes.append(f"sim/status said goal reached at t = {t:.2f} s, but the odom there is "
+                                      f"{d:.2f} m from the goal (tolerance {self.goal_tolerance_m:g} m): ignored")
+                    del self.notes[:-5]
+                    continue
+                self.t_goal = t
+            self.end_ns = claim.ns
+            self.finish(claim.reached, claim.reason)
+
+    def _pose_at(self, ns: int) -> tuple[float, float] | None:
+        """The odom position stamped ns, else the first one after it, else None."""
+        if ns in self.track:
+            return self.track[ns]
+        if ns > self._odom_ns:
+            return None
+        after = [k for k in self.track if k > ns]
+        return self.track[min(after)] if after else None
+
+    # -- what it says ------------------------------------------------------------------------
+
+    @property
+    def path_length_m(self) -> float:
+        """The position steps between odoms in stamp order, up to the stamp the run ended at."""
+        stamps = sorted(k for k in self.track if self.end_ns is None or k <= self.end_ns)
+        total = 0.0
+        for a, b in zip(stamps, stamps[1:]):
+            (xa, ya), (xb, yb) = self.track[a], self.track[b]
+            total += math.hypot(xb - xa, yb - ya)
+        return total
 
     @property
     def distance_to_goal_m(self) -> float:
@@ -94,7 +189,7 @@ class RunMonitor:
                 f"collisions {self.collisions}  planner {self.planner_status or '-'}  controller {self.controller_status or '-'}")
 
     def summary(self, log: str | None) -> dict:
-        return {
+        out = {
             "reached": bool(self.outcome.reached),
             "collisions": int(self.collisions),
             "time_s": round(self.time_s, 3),
@@ -103,3 +198,7 @@ class RunMonitor:
             "log": log,
             "reason": self.outcome.reason,
         }
+        if self.rejected_goal_claims:
+            out["rejected_goal_claims"] = self.rejected_goal_claims
+            out["notes"] = list(self.notes)
+        return out

@@ -3,7 +3,8 @@
     log = read_log("logs/run.mcap")            # InputError when it is not an MCAP file
     log.recovered, log.note                    # True (and why) when the index was missing
     for m in log.messages: m.key, m.type, m.data, m.log_time_ns, m.publish_time_ns
-    log.decoded("odom")                        # [(Message, decoded msg)] of one key
+    log.decoded("odom")                        # [(Message, decoded msg)] of one key, as the bus checks them
+    log.rejected("odom")                       # how many typed ones the bus would have dropped
 
 A finished file is read through its summary and index (`mcap.reader.make_reader`). A file without
 them (the recorder was killed, the disk filled up) is read as a stream from the start: every
@@ -22,7 +23,7 @@ from mcap.reader import make_reader
 from mcap.records import Channel, Message as McapMessage, Metadata, Schema
 from mcap.stream_reader import StreamReader
 
-from wolfnav.schemas import codec
+from wolfnav.schemas import codec, validate
 from wolfnav.errors import InputError
 from wolfnav.recorder.writer import COUNTS_NAME, META_NAME, key_of
 
@@ -71,15 +72,21 @@ class Log:
         return [m for m in self.messages if m.key == key]
 
     def decoded(self, key: str) -> list[tuple[Message, Any]]:
-        """Every typed message of `key`, decoded (raw-channel payloads are left out)."""
+        """Every typed message of `key` that a service on the bus would have been handed, decoded:
+        the same checks as the bus node (wolfnav.schemas.validate: it decodes, its values are
+        finite, its sizes and positions make sense). Raw-channel payloads are left out."""
         out = []
         for m in self.messages:
             if m.key == key and m.type:
                 try:
-                    out.append((m, m.decode()))
+                    out.append((m, validate.decode(m.type, m.data)))
                 except codec.DecodeError:
                     continue
         return out
+
+    def rejected(self, key: str) -> int:
+        """Typed messages of `key` that `decoded` leaves out (the bus would have dropped them)."""
+        return sum(1 for m in self.messages if m.key == key and m.type) - len(self.decoded(key))
 
 
 def _check_magic(path: str) -> None:

@@ -45,7 +45,8 @@ def main(args: argparse.Namespace) -> int:
     print("  topics:")
     for key, s in metrics["topics"].items():
         rate = "-" if s["rate_hz"] is None else f"{s['rate_hz']:.1f} Hz"
-        print(f"    {key:<20} {s['count']:>7}  {rate:>10}  {s['type']}")
+        rejected = f"  ({s['rejected']} rejected: the bus would have dropped them)" if s["rejected"] else ""
+        print(f"    {key:<20} {s['count']:>7}  {rate:>10}  {s['type']}{rejected}")
     if args.plot:
         print(f"  plot written to {args.plot}")
     return 0

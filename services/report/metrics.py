@@ -1,8 +1,12 @@
 """A run's metrics from its MCAP alone: `run_metrics(log)`; the `run --json` keys: `summary(log)`.
 
-Definitions (sim time comes from header stamps, wall time from log_time):
-- reached: any sim/status with goal_reached; without sim/status, an odom within the goal tolerance
-  of goal_pose (tolerance from the log's `goal_tolerance_m` metadata, else 0.25 m).
+Definitions (sim time comes from header stamps, wall time from log_time). Only messages the bus
+would have handed a service count (`Log.decoded`: wolfnav.schemas.validate's checks); per key,
+`topics` gives how many were `rejected`.
+- reached: the first sim/status with goal_reached whose ground truth agrees: the odom with its stamp
+  (else the first one after it, else the last one) within the goal tolerance of goal_pose, whatever
+  the status says; without sim/status, the first odom within the tolerance. Tolerance from the
+  log's `goal_tolerance_m` metadata, else 0.25 m. No goal_pose or no odom: not reached.
 - time_s: sim seconds from the first movement (the first odom more than 1 mm from the first one,
   or with |v| > 1 mm/s) to the first instant the goal counts as reached. Not reached: from the first
   movement to the last odom (the time driven), with reached = false. Measured from movement, not from
@@ -35,6 +39,7 @@ from wolfnav.logs.reader import Log
 
 MOVE_EPS_M = 1e-3
 DEFAULT_GOAL_TOLERANCE_M = 0.25
+GOAL_EPS_M = 1e-9  # the sim compared the same floats; this only absorbs rounding
 CYLINDER, CUBE = 3, 1  # visualization_msgs/Marker types
 
 
@@ -98,6 +103,23 @@ def _clearance(log: Log, t: np.ndarray, xy: np.ndarray) -> float | None:
     return best if math.isfinite(best) else None
 
 
+def _reached_at(statuses: list, goal, tol: float, t: np.ndarray, xy: np.ndarray) -> float | None:
+    """The sim time the goal counts as reached (see the module docstring), or None."""
+    if goal is None or len(t) == 0:
+        return None
+    within = np.hypot(xy[:, 0] - goal[0], xy[:, 1] - goal[1]) <= tol + GOAL_EPS_M
+    if not statuses:
+        near = np.flatnonzero(within)
+        return float(t[near[0]]) if near.size else None
+    for s in statuses:
+        if s.goal_reached:
+            ts = _stamp(s)
+            i = min(int(np.searchsorted(t, ts, side="left")), len(t) - 1)  # at ts, else after, else last
+            if within[i]:
+                return ts
+    return None
+
+
 def _percentile(a: list[float], q: float) -> float | None:
     return float(np.percentile(np.asarray(a), q)) if a else None
 
@@ -115,13 +137,7 @@ def run_metrics(log: Log, robot_radius_m: float | None = None, goal_tolerance_m:
     statuses = sorted((msg for _, msg in log.decoded("sim/status")), key=_stamp)
     plans = [msg for _, msg in log.decoded("plan")]
 
-    t_reached = None
-    if statuses:
-        hits = [_stamp(s) for s in statuses if s.goal_reached]
-        t_reached = hits[0] if hits else None
-    elif goal is not None and len(t):
-        near = np.flatnonzero(np.hypot(xy[:, 0] - goal[0], xy[:, 1] - goal[1]) <= tol)
-        t_reached = float(t[near[0]]) if near.size else None
+    t_reached = _reached_at(statuses, goal, tol, t, xy)
     reached = t_reached is not None
 
     t_move = None
@@ -199,7 +215,7 @@ def topic_stats(log: Log) -> dict[str, dict[str, Any]]:
         times = by[key]
         span = (max(times) - min(times)) * 1e-9
         out[key] = {"count": len(times), "rate_hz": (len(times) - 1) / span if span > 0 else None,
-                    "type": types[key] or "(raw)"}
+                    "type": types[key] or "(raw)", "rejected": log.rejected(key) if types[key] else 0}
     return out
 
 
