@@ -21,7 +21,11 @@ would have handed a service count (`Log.decoded`: wolfnav.schemas.validate's che
   own clearance_m (edge to nearest obstacle or wall).
 - min_scan_range_m: the least finite lidar range.
 - collisions: the last sim/status collisions count (it only grows).
-- mean_abs_dw_rps: mean |ω_k - ω_(k-1)| over consecutive cmd_vel; heading_change_rad: the sum of
+- control_steps: the scans answered before the goal was reached (all, when not reached), i.e. cmd_vel
+  of distinct stamps: a lockstep sim republishes scan(0) until the first plan, a wall-clock-dependent
+  number of times, and each copy may be answered again; the first arrival of each stamp counts. The
+  answer to the scan at the goal instant is not a step to the goal (and may miss the recording).
+- mean_abs_dw_rps: mean |ω_k - ω_(k-1)| over consecutive control steps; heading_change_rad: the sum of
   |Δθ| over consecutive odoms (unwrapped).
 - control latency: for each scan, log_time of the cmd_vel carrying its stamp minus its log_time
   (median, p99, ms; unanswered scans counted apart).
@@ -120,6 +124,15 @@ def _reached_at(statuses: list, goal, tol: float, t: np.ndarray, xy: np.ndarray)
     return None
 
 
+def _control_steps(log: Log, t_reached: float | None) -> list:
+    """One cmd_vel per stamp (the first that arrived), in stamp order; before t_reached if given."""
+    first: dict[int, Any] = {}
+    for _, cmd in log.decoded("cmd_vel"):
+        if t_reached is None or _stamp(cmd) < t_reached:
+            first.setdefault(m.to_ns(cmd.header.stamp), cmd)
+    return [first[k] for k in sorted(first)]
+
+
 def _percentile(a: list[float], q: float) -> float | None:
     return float(np.percentile(np.asarray(a), q)) if a else None
 
@@ -160,7 +173,7 @@ def run_metrics(log: Log, robot_radius_m: float | None = None, goal_tolerance_m:
     finite = [r for r in finite if r.size]
     min_range = float(min(r.min() for r in finite)) if finite else None
 
-    cmds = sorted((msg for _, msg in log.decoded("cmd_vel")), key=_stamp)
+    cmds = _control_steps(log, t_reached)
     w_cmd = np.array([c.twist.angular.z for c in cmds], dtype=float)
     mean_dw = float(np.abs(np.diff(w_cmd)).mean()) if len(w_cmd) > 1 else None
     heading_change = float(np.abs(np.diff(np.unwrap(st[:, 2]))).sum()) if len(t) > 1 else 0.0

@@ -171,3 +171,51 @@ def test_late_joiners_get_map_goal_and_plan_at_once(router, bus):
     assert ev.wait(10), f"late joiner got only {sorted(got)}"
     for key, i in (("goal_pose", 1), ("map", 2), ("plan", 3)):
         assert codec.encode(topics.type_of(key), got[key]) == codec.encode(topics.type_of(key), sample_message(key, i))
+
+
+def test_payloads_that_decode_but_fail_the_semantic_checks_are_dropped_and_counted(router, bus):
+    """Issue 18: well-formed CDR whose content is wrong never reaches a service's logic; it is
+    counted per key with the undecodable ones (wolfnav.schemas.validate)."""
+    from wolfnav.schemas import messages as m
+
+    tester = bus("tester", strict=False)
+    echoed = []
+    echoed_ev = threading.Event()
+
+    def on_echo(key, payload, recv_ns):
+        echoed.append(key[len("echo/"):])
+        echoed_ev.set()
+
+    tester.subscribe_raw("echo/**", on_echo, history=False)
+    echo = probe(["echo"], router)
+    assert not tester.wait_for(["probe-echo"], 15)
+    grid = sample_message("map", 0)
+    grid.info.width += 1  # item 1: width x height is not the data's size
+    far_scan = sample_message("scan", 0)
+    far_scan.angle_max = 1.0  # not where angle_min and the increments put the last beam
+    bad = {
+        "map": grid,
+        "plan": m.path(0.0, [[0, 0], [1e9, 0], [10, 10]]),  # item 2
+        "goal_pose": m.pose_stamped(0.0, 5e4, 0.0),
+        "odom": m.odometry(0.0, 1.0, 2.0, 0.0, 1e4, 0.0),
+        "cmd_vel": m.twist_stamped(0.0, 0.5, 1e5),
+        "scan": far_scan,
+    }
+    pubs = {k: tester.raw_publisher(k) for k in bad}
+    for p in pubs.values():
+        deadline = time.monotonic() + 5
+        while not p.matching_status.matching and time.monotonic() < deadline:
+            time.sleep(0.01)
+    for k, msg in bad.items():
+        pubs[k].put(codec.encode(topics.type_of(k), msg))
+    for k in bad:  # then a good one each, so that we know the bad ones have been through
+        pubs[k].put(codec.encode(topics.type_of(k), sample_message(k, 1)))
+    deadline = time.monotonic() + 15
+    while not set(bad) <= set(echoed) and time.monotonic() < deadline:
+        echoed_ev.wait(0.1); echoed_ev.clear()
+    assert set(bad) <= set(echoed)
+    assert stop(echo) == 0
+    out = last_json(echo.stdout.read())
+    for k in bad:
+        assert echoed.count(k) == 1, k  # only the good one came back
+        assert out["dropped"].get(k, 0) == 1 and out["received"].get(k, 0) == 1, (k, out)

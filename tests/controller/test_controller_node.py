@@ -155,3 +155,105 @@ def test_predict_motion_flags_reach_the_config():
     assert cnode.make_config(p.parse_args([])).predict_motion is None  # the controller's own default
     assert cnode.make_config(p.parse_args(["--no-predict-motion"])).predict_motion is False
     assert cnode.make_config(p.parse_args(["--predict-motion"])).predict_motion is True
+
+
+def test_a_plan_with_a_waypoint_1e9_m_away_is_dropped_and_the_controller_answers_on(router, bus):
+    """Issue 18 item 2: resampling that path at 5 cm wanted 211 GiB (MemoryError, the controller
+    died); at 1e6 m it stalled 25 s. It is an input error now, dropped before any handler."""
+    proc = spawn(["controller", "--scenario", "paper-s1"], router)
+    try:
+        test = bus("test", strict=False)
+        test.subscribe("cmd_vel")
+        test.subscribe("controller/status")
+        assert not test.wait_for(["controller"], timeout_s=15), "controller did not come up"
+        odom, scan = test.publisher("odom"), test.publisher("scan")
+        assert odom.wait_matched(10) and scan.wait_matched(10)
+        plan = test.publisher("plan")
+        test.publisher("goal_pose").put(m.pose_stamped(0.0, *GOAL))
+        plan.put(m.path(0.0, [SCENARIO.robot.start, (1e9, 4.5), GOAL]))
+        plan.put(m.path(0.0, [SCENARIO.robot.start, (1e6, 4.5), GOAL]))
+        sim = Sim(SCENARIO)
+        for k in range(10):
+            t = 0.1 * k
+            odom.put(odom_msg(t, sim.pose, sim.velocity))
+            msg = scan_msg(sim, t)
+            scan.put(msg)
+            got = answer(test, msg.header.stamp)
+            assert got["controller/status"].status in ("no_plan", "no_goal"), got["controller/status"]
+        plan.put(m.path(0.0, [SCENARIO.robot.start, (4.5, 4.5), GOAL]))
+        statuses = []
+        for k in range(10, 30):
+            t = 0.1 * k
+            odom.put(odom_msg(t, sim.pose, sim.velocity))
+            msg = scan_msg(sim, t)
+            scan.put(msg)
+            statuses.append(answer(test, msg.header.stamp)["controller/status"].status)
+        assert statuses[-5:] == ["ok"] * 5, statuses
+    finally:
+        rc = stop(proc)
+    err = proc.stderr.read().decode()
+    assert rc == 0, err
+    assert "dropped a bad payload on 'plan'" in err and "world limit" in err
+
+
+def test_after_a_sigstop_the_controller_answers_the_newest_scan_not_the_queued_ones(router, bus):
+    """Issue 18 item 7: stopped for 2 s while scans kept coming, it then sent 23 cmd_vel within
+    0.3 s, one per queued scan, and the sim applied each at once. It answers the newest only."""
+    import threading
+
+    proc = spawn(["controller", "--scenario", "paper-s1"], router)
+    sender_stop = threading.Event()
+    sent: list[int] = []  # stamps (ns) of the scans published
+    try:
+        test = bus("test", strict=False)
+        test.subscribe("cmd_vel")
+        assert not test.wait_for(["controller"], timeout_s=15), "controller did not come up"
+        odom, scan = test.publisher("odom"), test.publisher("scan")
+        assert odom.wait_matched(10) and scan.wait_matched(10)
+        test.publisher("plan").put(m.path(0.0, [SCENARIO.robot.start, (4.5, 4.5), GOAL]))
+        test.publisher("goal_pose").put(m.pose_stamped(0.0, *GOAL))
+        sim = Sim(SCENARIO)
+        scan0 = scan_msg(sim, 0.0)
+
+        def sensor() -> None:  # a sim at 10 Hz that goes on whatever the controller does
+            k = 0
+            while not sender_stop.is_set():
+                t = 0.1 * k
+                odom.put(odom_msg(t, sim.pose, sim.velocity))
+                scan0.header = m.header(t, "base_link")
+                scan.put(scan0)
+                sent.append(m.to_ns(scan0.header.stamp))
+                k += 1
+                sender_stop.wait(0.1)
+
+        threading.Thread(target=sensor, daemon=True).start()
+        for _ in range(5):  # answering
+            ev = test.next_event(timeout_s=10.0)
+            assert ev is not None, "no cmd_vel before the stop"
+        os.killpg(proc.pid, signal.SIGSTOP)
+        time.sleep(2.0)  # the fault itself: 2 s stopped, ~20 scans queue up
+        test.drain()
+        last_before = sent[-1]
+        os.killpg(proc.pid, signal.SIGCONT)
+        t0 = time.monotonic()
+        stale = fresh = 0
+        while (left := t0 + 0.3 - time.monotonic()) > 0:
+            ev = test.next_event(timeout_s=left)
+            if ev is not None:
+                if m.to_ns(ev.msg.header.stamp) < last_before:
+                    stale += 1
+                else:
+                    fresh += 1
+        while fresh == 0 and time.monotonic() < t0 + 5.0:  # it does come back
+            ev = test.next_event(timeout_s=0.5)
+            fresh += ev is not None and m.to_ns(ev.msg.header.stamp) >= last_before
+        assert fresh >= 1, "no answer to a fresh scan after SIGCONT"
+        assert stale <= 2, f"{stale} cmd_vel answering scans from the stop within 0.3 s"
+    finally:
+        sender_stop.set()
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGCONT)
+        rc = stop(proc)
+    err = proc.stderr.read().decode()
+    assert rc == 0, err
+    assert "older than the newest one" in err

@@ -47,7 +47,10 @@ def test_report_of_the_test_recording_matches_what_it_recorded(data_log):
     assert r["min_clearance_m"] == pytest.approx(r["min_sim_clearance_m"], abs=0.02)
     assert r["min_scan_range_m"] >= 0.2  # never closer than the robot's own radius
     assert r["control_latency_ms_median"] == pytest.approx(2.0, abs=0.01)  # make_recording's 2 ms
-    assert r["scans_unanswered"] == 0 and r["topics"]["scan"]["count"] == r["control_steps"]
+    assert r["scans_unanswered"] == 0
+    # one step per scan on the way: the answers after the goal (make_recording goes on 1 s) are not
+    scan_stamps = {m.to_ns(s.header.stamp) for _, s in data_log.decoded("scan")}
+    assert r["control_steps"] == sum(1 for ns in scan_stamps if ns * 1e-9 < r["t_reached_s"])
     assert r["topics"]["odom"]["rate_hz"] == pytest.approx(50.0, rel=1e-3)
     assert set(summary(data_log)) == set(SUMMARY_KEYS)
 
@@ -96,3 +99,32 @@ def test_view_writes_a_valid_rrd_with_the_documented_entities(tmp_path):
                    "/world/obstacles/0", "/plots/v", "/plots/w", "/plots/clearance", "/plots/critics/heading"):
         assert entity in printed, entity
     assert "index_name: sim_time" in printed
+
+
+def test_report_leaves_out_what_the_bus_would_have_dropped(data_log, tmp_path):
+    """Issue 18 item 6: `report` decoded without the bus's checks: a goal [inf, nan] became the
+    run's goal, and NaN commands counted as control steps (352 where there were 167)."""
+    from wolfnav.recorder.core import Recorder
+    from wolfnav.recorder.writer import LogWriter
+    from wolfnav.schemas import codec
+
+    path = tmp_path / "vandalized.mcap"
+    rec = Recorder(LogWriter(str(path), "", dict(data_log.meta)))  # the recorder keeps them typed
+    for msg in data_log.messages:
+        rec.on_message(msg.key, msg.data, msg.log_time_ns)
+    last = data_log.messages[-1].log_time_ns
+    nan_cmd = m.twist_stamped(3.0, math.nan, 0.0)
+    for k in range(185):
+        rec.on_message("cmd_vel", codec.encode("geometry_msgs/msg/TwistStamped", nan_cmd), last + k)
+    rec.on_message("cmd_vel", codec.encode("geometry_msgs/msg/TwistStamped", m.twist_stamped(4.0, 0.1, 1e6)), last + 200)
+    rec.on_message("goal_pose", codec.encode("geometry_msgs/msg/PoseStamped", m.pose_stamped(9.0, math.inf, math.nan)),
+                   last + 300)
+    rec.finish()
+    before, after = run_metrics(data_log), run_metrics(read_log(path))
+    assert after["goal"] == before["goal"] and all(math.isfinite(v) for v in after["goal"])
+    assert after["control_steps"] == before["control_steps"]
+    assert after["mean_abs_dw_rps"] == before["mean_abs_dw_rps"]
+    assert after["topics"]["cmd_vel"]["rejected"] == 186 and after["topics"]["goal_pose"]["rejected"] == 1
+    assert after["topics"]["odom"]["rejected"] == 0
+    assert {k: v for k, v in after.items() if k not in ("topics", "log")} == \
+        {k: v for k, v in before.items() if k not in ("topics", "log")}

@@ -322,3 +322,47 @@ def test_planner_bad_scenario_is_exit_2_with_one_line():
     assert proc.returncode == 2
     lines = err.decode().strip().splitlines()
     assert len(lines) == 1 and "no-such-world" in lines[0]
+
+
+def test_a_goal_off_the_map_gives_goal_outside_map():
+    """Issue 18 item 10: not goal_occupied, which sends a user looking for an obstacle."""
+    h = handler()
+    h.handle("map", map_msg())
+    h.handle("odom", odom_msg(0.0, START))
+    st = by_key(h.handle("goal_pose", goal_msg((40.0, 5.0))))["planner/status"]
+    assert st.status == "goal_outside_map" and not st.feasible
+
+
+@pytest.mark.process
+def test_maps_whose_size_disagrees_with_their_data_leave_the_planner_planning(router, bus):
+    """Issue 18 item 1: each such map raised ValueError in grid_arrays and killed the planner;
+    four of them and the launcher gave up. Now the bus drops them and the next good map plans."""
+    proc = spawn(["planner", "--scenario", "paper-s1", "--seed", "3"], router)
+    try:
+        test = bus("test", strict=False)
+        test.subscribe("plan")
+        assert not test.wait_for(["planner"], timeout_s=15), "planner did not come up"
+        maps, odom = test.publisher("map"), test.publisher("odom")
+        assert odom.wait_matched(10)
+        for extra in (1, 2, 3, 4):
+            bad = map_msg()
+            bad.info.width += extra
+            maps.put(bad)
+        test.publisher("goal_pose").put(goal_msg())
+        odom.put(odom_msg(0.0, START))
+        maps.put(map_msg())
+        plan = None
+        for _ in range(150):  # odom at 10 Hz, as a sim would, until the plan is in
+            odom.put(odom_msg(0.0, START))
+            ev = test.next_event(timeout_s=0.1)
+            if ev is not None and ev.key == "plan":
+                plan = ev.msg
+                break
+        assert proc.poll() is None, proc.stderr.read().decode()[-2000:]
+        assert plan is not None, "no plan from the good map"
+        assert np.allclose(m.path_xy(plan)[-1], GOAL)
+    finally:
+        rc = stop(proc)
+    err = proc.stderr.read().decode()
+    assert rc == 0, err
+    assert "dropped a bad payload on 'map'" in err and "but data has" in err
