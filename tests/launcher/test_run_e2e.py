@@ -211,6 +211,43 @@ def test_garbage_on_every_key_during_a_run(tmp_path):
     assert s["restarts"] == {}, "a service died from garbage"
 
 
+def test_a_sim_status_saying_goal_reached_with_the_robot_away_is_no_success(tmp_path):
+    """Issue 18 item 4: one sim/status with goal_reached = true from a bus client made `wolfnav run`
+    exit 0 after 0.33 m, and `wolfnav report` agreed. Success needs the ground-truth pose there."""
+    from wolfnav.bus import BusOptions, Node
+    proc, log = run("paper-s2", "--rate", "1", "--timeout", "4", tmp_path=tmp_path, wait=False)
+    try:
+        state = wait_state(tmp_path / "run.services")
+        liar = Node("liar", BusOptions(connect=[state["endpoint"]]), strict=False)
+        try:
+            liar.subscribe("sim/status")
+            pub = liar.publisher("sim/status")
+            lies = 0
+            deadline = time.monotonic() + 120
+            while lies < 3 and time.monotonic() < deadline and proc.poll() is None:  # copies of real ones
+                ev = liar.next_event(0.5)
+                if ev is None or not ev.msg.running or ev.msg.goal_reached or to_sec(ev.msg.header.stamp) < 0.5 * (lies + 1):
+                    continue
+                ev.msg.goal_reached, ev.msg.distance_to_goal_m = True, 0.0
+                pub.put(ev.msg)
+                lies += 1
+            assert lies >= 1, "the run never got going"
+        finally:
+            liar.close()
+        out, err = proc.communicate(timeout=180)
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+            proc.wait()
+    s = summary(out)
+    assert proc.returncode == 1 and not s["reached"] and "timeout" in s["reason"], (s, err[-2000:])
+    assert s["rejected_goal_claims"] >= lies and "from the goal" in s["notes"][0]
+    r = subprocess.run(wolfnav_cmd("report", str(log), "--json"), cwd=REPO, capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0, r.stderr
+    rep = json.loads(r.stdout.strip().splitlines()[-1])
+    assert rep["reached"] is False and rep["t_reached_s"] is None
+
+
 def test_malformed_scenario_exits_2_with_one_line(tmp_path):
     bad = tmp_path / "bad.toml"
     bad.write_text('name = "bad"\n[world]\nbounds = [0, 0, 10, 10]\n[robot]\nradius = -0.2\nstart = [1, 1]\ngoal = [9, 9]\n')
