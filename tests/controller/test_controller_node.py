@@ -34,16 +34,23 @@ def answer(node, stamp, timeout_s=5.0) -> dict:
     return got
 
 
+def fake_sim(bus, keys=("cmd_vel", "controller/status")):
+    """The test's node in the sim's place, subscribed to keys, once the controller is up:
+    (node, odom publisher, scan publisher)."""
+    node = bus("test", strict=False)
+    for key in keys:
+        node.subscribe(key)
+    assert not node.wait_for(["controller"], timeout_s=15), "controller did not come up"
+    odom, scan = node.publisher("odom"), node.publisher("scan")
+    assert odom.wait_matched(10) and scan.wait_matched(10)
+    return node, odom, scan
+
+
 def test_controller_process_answers_every_scan_with_its_stamp(router, bus):
     proc = spawn(["controller", "--scenario", "paper-s1"], router)
     try:
-        sim_node = bus("test", strict=False)
-        sim_node.subscribe("cmd_vel")
-        sim_node.subscribe("controller/status")
-        assert not sim_node.wait_for(["controller"], timeout_s=15), "controller did not come up"
-        odom, scan = sim_node.publisher("odom"), sim_node.publisher("scan")
+        sim_node, odom, scan = fake_sim(bus)
         garbage = sim_node.raw_publisher("scan")
-        assert odom.wait_matched(10) and scan.wait_matched(10)
         sim_node.publisher("plan").put(m.path(0.0, [SCENARIO.robot.start, (4.5, 4.5), GOAL]))
         sim_node.publisher("goal_pose").put(m.pose_stamped(0.0, *GOAL))
 
@@ -162,12 +169,7 @@ def test_a_plan_with_a_waypoint_1e9_m_away_is_dropped_and_the_controller_answers
     died); at 1e6 m it stalled 25 s. It is an input error now, dropped before any handler."""
     proc = spawn(["controller", "--scenario", "paper-s1"], router)
     try:
-        test = bus("test", strict=False)
-        test.subscribe("cmd_vel")
-        test.subscribe("controller/status")
-        assert not test.wait_for(["controller"], timeout_s=15), "controller did not come up"
-        odom, scan = test.publisher("odom"), test.publisher("scan")
-        assert odom.wait_matched(10) and scan.wait_matched(10)
+        test, odom, scan = fake_sim(bus)
         plan = test.publisher("plan")
         test.publisher("goal_pose").put(m.pose_stamped(0.0, *GOAL))
         plan.put(m.path(0.0, [SCENARIO.robot.start, (1e9, 4.5), GOAL]))
@@ -205,11 +207,7 @@ def test_after_a_sigstop_the_controller_answers_the_newest_scan_not_the_queued_o
     sender_stop = threading.Event()
     sent: list[int] = []  # stamps (ns) of the scans published
     try:
-        test = bus("test", strict=False)
-        test.subscribe("cmd_vel")
-        assert not test.wait_for(["controller"], timeout_s=15), "controller did not come up"
-        odom, scan = test.publisher("odom"), test.publisher("scan")
-        assert odom.wait_matched(10) and scan.wait_matched(10)
+        test, odom, scan = fake_sim(bus, keys=("cmd_vel",))
         test.publisher("plan").put(m.path(0.0, [SCENARIO.robot.start, (4.5, 4.5), GOAL]))
         test.publisher("goal_pose").put(m.pose_stamped(0.0, *GOAL))
         sim = Sim(SCENARIO)
