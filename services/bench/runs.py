@@ -8,7 +8,8 @@ Each run is its own launcher with its own router on a free port, so runs do not 
 may overlap. Lockstep runs (`rate=0`) wait for every service at every tick, so `jobs` should change
 the wall time only; measured on the 2-core dev machine (busy with other work), four lockstep runs
 took 30.0 s one at a time and 17.1 s two at a time, with the same outcome, reason and time_s in
-each (path_length_m, summed by the launcher's live monitor, differed by up to 0.2 m). More than
+each (path_length_m differed by up to 0.2 m then: the live monitor summed whichever odoms came before
+the deciding sim/status; it now sums them in stamp order up to that stamp). More than
 two at once only queue behind each other. A run at real time (`rate=1`) should run alone: a loaded
 machine adds to its latencies.
 """
