@@ -14,12 +14,14 @@ from wolfnav.errors import InputError, JobFailed
 # name -> (module, one-line help). The order is the order of `wolfnav --help`.
 COMMANDS: dict[str, tuple[str, str]] = {
     "run": ("wolfnav.launcher.cli", "start every service, drive the robot to the goal, print a summary"),
+    "compose": ("wolfnav.launcher.compose", "write a docker compose file from a process graph"),
     "plan": ("wolfnav.planner.plan_cli", "one offline global plan on a scenario's static map (no bus)"),
     "replay": ("wolfnav.replay.cli", "publish a recording back onto the bus with its original timing"),
     "report": ("wolfnav.report.cli", "metrics of a run from its recording alone"),
     "view": ("wolfnav.viz.view_cli", "convert a recording to a Rerun recording, or open the viewer"),
     "bench": ("wolfnav.bench.cli", "reproduction and performance suites"),
-    "scenarios": ("wolfnav.sim2d.scenarios_cli", "list packaged scenarios"),
+    "goal": ("wolfnav.launcher.goal", "publish a goal_pose (from a scenario or --x/--y) and hold it for late joiners"),
+    "scenarios": ("wolfnav.bench.scenarios_cli", "list packaged scenarios; `generate` makes new worlds"),
     "sim": ("wolfnav.sim2d.node", "service: the pymunk world, robot base and lidar"),
     "mapserver": ("wolfnav.mapserver.node", "service: publishes the static map"),
     "planner": ("wolfnav.planner.node", "service: GSGWO/GWO/PSO global planner"),

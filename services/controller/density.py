@@ -1,6 +1,6 @@
 """Dense obstacle areas and the adaptive speed weight ξ of IDWA (Sec. 5.1, formulas 26 to 29).
 
-Readings taken (FORMULAS.md leaves them open):
+Readings taken (docs/formulas.md leaves them open):
 - (26) is applied to lidar returns: adjacent returns closer than `cluster_join_m` are one obstacle
   (a cluster); the gap between two neighbouring obstacles is D_ab between the facing end returns of
   their clusters. A gap is dense when D_ab <= dense_gap_factor · 2 · R_c, R_c = radius + margin.
@@ -14,6 +14,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+
+from wolfnav.world.geometry import wrap_angle
 
 
 @dataclass(frozen=True)
@@ -60,7 +62,7 @@ def clusters(ret: Returns, join_m: float) -> np.ndarray:
 def dense_min_obs(ret: Returns, radius_m: float, inflation_m: float, dense_gap_factor: float,
                   join_m: float, sector_rad: float) -> float:
     """minObs of (27) over the obstacles bordering a dense gap ahead; +inf when there is none."""
-    ahead = np.abs(np.arctan2(np.sin(ret.bearings), np.cos(ret.bearings))) <= sector_rad
+    ahead = np.abs(wrap_angle(ret.bearings)) <= sector_rad
     sub = Returns(ret.ranges[ahead], ret.bearings[ahead], ret.circular and bool(np.all(ahead)))
     labels = clusters(sub, join_m)
     if labels.size == 0:

@@ -9,7 +9,7 @@ from wolfnav.bus.probe import sample_message
 from wolfnav.schemas import codec, validate
 from wolfnav.schemas import messages as m
 from wolfnav.sim2d.handler import SimHandler
-from wolfnav.sim2d.scenario import load_scenario
+from wolfnav.world.scenario import load_scenario
 from wolfnav.sim2d.world import Sim
 
 

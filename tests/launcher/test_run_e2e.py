@@ -13,7 +13,7 @@ from mcap.reader import make_reader
 
 from wolfnav.schemas import codec
 from wolfnav.schemas.messages import to_sec
-from wolfnav.sim2d.scenario import list_scenarios
+from wolfnav.world.scenario import list_scenarios
 from wolfnav import topics
 from tests.procs import REPO, wolfnav_cmd
 
@@ -278,5 +278,7 @@ def test_viz_headless_writes_a_valid_rerun_recording(tmp_path):
     assert r.returncode == 0, r.stderr[-2000:]
     rrd = log.with_suffix(".rrd")
     assert rrd.exists() and rrd.stat().st_size > 0
+    # the summary names the file, in the JSON and in the human lines
+    assert summary(r.stdout)["viz"] == str(rrd) and f"viz: {rrd}" in r.stderr
     v = subprocess.run([sys.executable, "-m", "rerun", "rrd", "verify", str(rrd)], capture_output=True, text=True, timeout=120)
     assert v.returncode == 0, v.stderr

@@ -2,8 +2,6 @@
 loopback zenoh (plan, status, late joiner, clean exit)."""
 from __future__ import annotations
 
-import os
-import signal
 import time
 
 import numpy as np
@@ -13,8 +11,10 @@ from wolfnav.schemas import messages as m
 from wolfnav.mapserver.raster import rasterize
 from wolfnav.planner.core import get_planner
 from wolfnav.planner.core import check_endpoints
-from wolfnav.planner.handler import NUDGE_M, STRAY_M, PlannerHandler, distance_to_polyline, nudge_start, plan_seed
-from wolfnav.sim2d.scenario import load_scenario
+from wolfnav.planner.handler import NUDGE_M, PlannerHandler, nudge_start, plan_seed
+from wolfnav.replan import STRAY_M
+from wolfnav.world.geometry import distance_to_polyline
+from wolfnav.world.scenario import load_scenario
 from tests.procs import spawn, stop
 
 SCENARIO = load_scenario("paper-s1")
@@ -252,13 +252,6 @@ def test_plans_are_deterministic_and_seeded_per_attempt():
     assert a.last_result.seed == plan_seed(7, 0)
 
 
-def test_distance_to_polyline_values():
-    P = np.array([[0.0, 0.0], [2.0, 0.0], [2.0, 2.0]])
-    assert distance_to_polyline((1.0, 1.0), P) == pytest.approx(1.0)
-    assert distance_to_polyline((3.0, 3.0), P) == pytest.approx(np.sqrt(2))
-    assert distance_to_polyline((-1.0, 0.0), P) == pytest.approx(1.0)
-
-
 # -- the process -------------------------------------------------------------------------------
 
 def next_on(node, key, timeout_s=10.0):
@@ -303,17 +296,6 @@ def test_planner_process_plans_serves_late_joiners_and_exits_cleanly(router, bus
     finally:
         rc = stop(proc)
     assert rc == 0, proc.stderr.read().decode()
-
-
-@pytest.mark.process
-def test_planner_process_exits_0_on_sigterm(router, bus):
-    proc = spawn(["planner"], router)
-    try:
-        assert not bus("test", strict=False).wait_for(["planner"], timeout_s=15)
-        os.killpg(proc.pid, signal.SIGTERM)
-        assert proc.wait(10) == 0
-    finally:
-        stop(proc)
 
 
 def test_planner_bad_scenario_is_exit_2_with_one_line():

@@ -1,12 +1,12 @@
-"""The unicycle (formula 21) and the moving obstacles' motion (CONTRACT §5)."""
+"""The unicycle (formula 21) and the moving obstacles' motion (docs/interfaces.md §5)."""
 from __future__ import annotations
 
 import math
 
 import pytest
 
-from wolfnav.sim2d.model import Obstacle, RobotLimits
-from wolfnav.sim2d.motion import obstacle_position, unicycle_step
+from wolfnav.world.model import Obstacle, RobotLimits
+from wolfnav.world.motion import obstacle_position, unicycle_step
 from wolfnav.sim2d.world import STEP_S, Sim
 
 

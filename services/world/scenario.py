@@ -1,4 +1,4 @@
-"""Scenario files (CONTRACT §5): TOML in, validated `wolfnav.sim2d.model.Scenario` out.
+"""Scenario files (docs/interfaces.md §5): TOML in, validated `wolfnav.world.model.Scenario` out.
 
     load_scenario("paper-s2")          # a packaged name: sim2d/scenarios/paper-s2.toml
     load_scenario("my/world.toml")     # or a path
@@ -17,12 +17,15 @@ Keys (SI units, angles in radians):
              (-max_speed..0), max_yaw_rate [rad/s], max_accel [m/s²], max_yaw_accel [rad/s²],
              max_decel [m/s²], max_yaw_decel [rad/s²]
     [lidar]  beams, fov [rad], range_min [m], range_max [m], rate [Hz], noise_std [m] (0 = off)
+    [meta]   shortest_path_m [m]: the shortest collision-free path's length, written by
+             `wolfnav scenarios generate` for the bench's ratios (checked, not used by the sim)
     [[obstacle]] type = "circle" (radius) | "box" (size = [width, height], angle (0));
              center; velocity = [vx, vy] or waypoints = [[x, y], ...] (≥ 2) with speed [m/s] > 0;
              with waypoints, center may be left out (it is the first waypoint)
 """
 from __future__ import annotations
 
+import importlib.util
 import math
 import tomllib
 from pathlib import Path
@@ -30,11 +33,23 @@ from pathlib import Path
 import numpy as np
 
 from wolfnav.errors import InputError
-from wolfnav.sim2d.geometry import bounds_clearance, obstacle_sdf
-from wolfnav.sim2d.model import Lidar, Obstacle, Robot, RobotLimits, Scenario
-from wolfnav.sim2d.motion import obstacle_position
+from wolfnav.world.geometry import bounds_clearance, obstacle_sdf
+from wolfnav.world.model import Obstacle, Scenario
+from wolfnav.world.motion import obstacle_position
+from wolfnav.world.robot import Lidar, Robot, RobotLimits
 
-SCENARIO_DIR = Path(__file__).resolve().parent / "scenarios"
+
+def _packaged_dir() -> Path:
+    """sim2d/scenarios (the layout keeps the files there; a wheel puts them in wolfnav/sim2d/scenarios).
+
+    find_spec reads where the wolfnav.sim2d package lies without running it, so robot code that
+    loads a scenario does not import the simulator (importlib.resources.files would import it).
+    """
+    spec = importlib.util.find_spec("wolfnav.sim2d")
+    return Path(next(iter(spec.submodule_search_locations))).resolve() / "scenarios"
+
+
+SCENARIO_DIR = _packaged_dir()
 DEFAULT_SCENARIO = "paper-s2"
 
 # TOML key -> RobotLimits field
@@ -56,7 +71,7 @@ _LIDAR_KEYS = {
     "rate": "rate_hz",
     "noise_std": "noise_std_m",
 }
-_TOP_KEYS = {"name", "description", "world", "robot", "lidar", "obstacle"}
+_TOP_KEYS = {"name", "description", "world", "robot", "lidar", "obstacle", "meta"}
 _ROBOT_KEYS = {"radius", "start", "goal", "goal_tolerance", *_LIMIT_KEYS}
 _OBSTACLE_KEYS = {"type", "center", "radius", "size", "angle", "velocity", "waypoints", "speed"}
 
@@ -123,6 +138,9 @@ def parse_scenario(doc: dict, source: str = "", default_name: str = "") -> Scena
     limits = _limits(r, robot_t)
 
     lidar = _lidar(r, r.table(doc, "lidar", "", default={}))
+    meta = r.table(doc, "meta", "", default={})  # for benches only: the sim ignores it
+    r.keys(meta, {"shortest_path_m"}, "meta")
+    r.number(meta, "shortest_path_m", "meta", positive=True)
 
     raw_obs = doc.get("obstacle", [])
     if not isinstance(raw_obs, list) or not all(isinstance(o, dict) for o in raw_obs):
