@@ -3,6 +3,7 @@ stamped with it; garbage on scan does not stop the answers; clean exit on SIGINT
 from __future__ import annotations
 
 import os
+import signal
 import time
 
 import pytest
