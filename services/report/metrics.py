@@ -212,6 +212,7 @@ def topic_stats(log: Log) -> dict[str, dict[str, Any]]:
     out: dict[str, dict[str, Any]] = {}
     by: dict[str, list[int]] = {}
     types: dict[str, str] = {}
+    rejected = log.rejected()
     for msg_ in log.messages:
         by.setdefault(msg_.key, []).append(msg_.log_time_ns)
         types.setdefault(msg_.key, msg_.type)
@@ -219,7 +220,7 @@ def topic_stats(log: Log) -> dict[str, dict[str, Any]]:
         times = by[key]
         span = (max(times) - min(times)) * 1e-9
         out[key] = {"count": len(times), "rate_hz": (len(times) - 1) / span if span > 0 else None,
-                    "type": types[key] or "(raw)", "rejected": log.rejected(key) if types[key] else 0}
+                    "type": types[key] or "(raw)", "rejected": rejected[key]}
     return out
 
 

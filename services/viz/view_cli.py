@@ -1,4 +1,5 @@
-"""`wolfnav view LOG|--last [-o FILE.rrd]`: a recording as a Rerun recording (entities: wolfnav.viz.rerun_log).
+"""`wolfnav view LOG|--last [-o FILE.rrd]`: a recording (MCAP file or rosbag2 bag folder) as a Rerun
+recording (entities: wolfnav.viz.rerun_log).
 
 With -o, or without a display, it writes the .rrd (default: LOG with the .rrd suffix); with a
 display and no -o it spawns the Rerun viewer and streams to it.
@@ -37,9 +38,8 @@ def convert(log_path: str, rrd_path: str | None, spawn: bool = False) -> int:
         radius = 0.2
     viz = RerunLogger(rec, robot_radius_m=radius)
     n = 0
-    for msg in log.messages:
-        if msg.type:
-            n += viz.log_message(msg.key, msg.decode())
+    for msg, decoded in log.iter_decoded():  # a Twist cmd_vel comes stamped (wolfnav.logs.reader)
+        n += viz.log_message(msg.key, decoded)
     rec.flush()
     rec.disconnect()
     return n
@@ -48,7 +48,8 @@ def convert(log_path: str, rrd_path: str | None, spawn: bool = False) -> int:
 def main(args: argparse.Namespace) -> int:
     args.log = chosen_log(args, command="view")
     spawn = args.output is None and has_display()
-    out = args.output or str(Path(args.log).with_suffix(".rrd"))
+    log = Path(args.log)  # a bag folder such as run.part2 keeps its whole name: run.part2.rrd
+    out = args.output or str(log.with_name(log.name + ".rrd") if log.is_dir() else log.with_suffix(".rrd"))
     n = convert(args.log, None if spawn else out, spawn)
     print(f"{n} messages sent to the Rerun viewer" if spawn else f"{n} messages written to {out}")
     return 0
