@@ -36,7 +36,7 @@ from wolfnav.schemas import codec
 WORLD_LIMIT_M = 10_000.0  # |x|, |y|, |z| of any position [m]
 MAX_PATH_POSES = 100_000
 MAX_PATH_LENGTH_M = 50_000.0  # a 5 cm resampling of the longest path: 10^6 points, 16 MB
-MAX_GRID_CELLS = 4096 * 4096  # 200 m x 200 m at 5 cm; the planner's clearance field is 8 bytes a cell
+MAX_GRID_CELLS = 25_000_000  # 250 m x 250 m at 5 cm; the mapserver refuses to make more (mapserver.raster)
 MIN_RESOLUTION_M, MAX_RESOLUTION_M = 1e-3, 100.0
 MAX_BEAMS = 100_000
 MAX_SPEED_MPS = 100.0

@@ -286,6 +286,7 @@ def main(args: argparse.Namespace) -> int:
                     r.pending_wall = now
                 elif now - r.pending_wall > SETTLE_WAIT_S:  # the odom of the deciding stamp never came
                     r.monitor.settle()
+                r.monitor.check_stall(now)
                 if not r.monitor.outcome.done and now - r.last_status_wall > STALL_TIMEOUT_S:
                     r.monitor.finish(False, f"no sim/status for {STALL_TIMEOUT_S:g} s of wall time")
             for s in services:

@@ -60,8 +60,8 @@ def test_occupancy_grid_cells_and_size_are_bounded():
     g.data[5] = -7
     assert "-7" in rejected("nav_msgs/msg/OccupancyGrid", g)
     big = m.occupancy_grid(0.0, np.zeros((1, 1), np.int8), 0.05, (0.0, 0.0))
-    big.info.width, big.info.height = 5000, 5000
-    big.data = np.zeros(25_000_000, np.int8)
+    big.info.width, big.info.height = 5001, 5000
+    big.data = np.zeros(5001 * 5000, np.int8)
     assert f"more than {validate.MAX_GRID_CELLS}" in rejected("nav_msgs/msg/OccupancyGrid", big)
 
 
