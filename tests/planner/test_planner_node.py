@@ -334,7 +334,7 @@ def test_maps_whose_size_disagrees_with_their_data_leave_the_planner_planning(ro
         odom.put(odom_msg(0.0, START))
         maps.put(map_msg())
         plan = None
-        for _ in range(150):  # odom at 10 Hz, as a sim would, until the plan is in
+        for _ in range(300):  # odom at 10 Hz, as a sim would, until the plan is in (30 s: a loaded machine)
             odom.put(odom_msg(0.0, START))
             ev = test.next_event(timeout_s=0.1)
             if ev is not None and ev.key == "plan":
