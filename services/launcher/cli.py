@@ -36,6 +36,7 @@ from wolfnav.netutil import free_port
 
 STARTUP_TIMEOUT_S = 60.0  # wall seconds for every service to show its liveliness token
 STALL_TIMEOUT_S = 30.0  # wall seconds without sim/status before the run counts as stalled
+SETTLE_WAIT_S = 2.0  # wall seconds a run-ending sim/status waits for the odom of its stamp
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
@@ -142,6 +143,7 @@ class _Robot:
     monitor: RunMonitor
     bus: Node
     last_status_wall: float = 0.0
+    pending_wall: float = 0.0  # since when its monitor waits for the odom of a deciding stamp
 
 
 def _bus_endpoint(zenoh_config: str) -> tuple[str, bool]:
@@ -265,7 +267,7 @@ def main(args: argparse.Namespace) -> int:
                  args.planner, args.controller, args.rate, graph.name)
 
         for r in robots:
-            r.last_status_wall = time.monotonic()
+            r.last_status_wall = r.pending_wall = time.monotonic()
         while not node.stop.is_set() and not all(mo.outcome.done for mo in monitors):
             try:
                 i, ev = events.get(timeout=0.1)
@@ -273,15 +275,17 @@ def main(args: argparse.Namespace) -> int:
                 ev = None
             if ev is not None:
                 r = robots[i]
-                mo = r.monitor
-                {"sim/status": mo.on_sim_status, "odom": mo.on_odom,
-                 "planner/status": mo.on_planner_status,
-                 "controller/status": mo.on_controller_status}[ev.key](ev.msg)
+                with r.bus.guard(ev.key):
+                    r.monitor.handle(ev.key, ev.msg)
                 if ev.key == "sim/status":
                     r.last_status_wall = time.monotonic()
             progress.show("  |  ".join(mo.progress_line() for mo in monitors))
             now = time.monotonic()
             for r in robots:
+                if not r.monitor.pending:
+                    r.pending_wall = now
+                elif now - r.pending_wall > SETTLE_WAIT_S:  # the odom of the deciding stamp never came
+                    r.monitor.settle()
                 r.monitor.check_stall(now)
                 if not r.monitor.outcome.done and now - r.last_status_wall > STALL_TIMEOUT_S:
                     r.monitor.finish(False, f"no sim/status for {STALL_TIMEOUT_S:g} s of wall time")

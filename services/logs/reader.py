@@ -3,8 +3,9 @@
     log = read_log("logs/run.mcap")            # or "logs/run" (the bag folder), InputError when neither
     log.recovered, log.note                    # True (and why) when the index was missing
     for m in log.messages: m.key, m.type, m.data, m.log_time_ns, m.publish_time_ns, m.stamp_ns
-    log.decoded("odom")                        # [(Message, decoded msg)] of one key
-    log.iter_decoded()                         # every typed message, decoded, in log_time order
+    log.decoded("odom")                        # [(Message, decoded msg)] of one key, as the bus checks them
+    log.rejected()                             # per key, how many typed ones the bus would have dropped
+    log.iter_decoded()                         # every typed message, decoded and checked, in log_time order
 
 A bag folder is read as rosbag2 reads it: metadata.yaml's relative_file_paths, in order (a split
 bag has several), MCAP or sqlite3 (.db3, through rosbags) files; a folder without metadata.yaml
@@ -28,6 +29,7 @@ import binascii
 import json
 import os
 import re
+from collections import Counter
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Iterable, Iterator
@@ -36,7 +38,7 @@ from mcap.reader import make_reader
 from mcap.records import Channel, Chunk, Header, Message as McapMessage, Metadata, Schema
 from mcap.stream_reader import StreamReader, breakup_chunk
 
-from wolfnav.schemas import codec
+from wolfnav.schemas import codec, validate
 from wolfnav.schemas import messages as msgs
 from wolfnav.errors import InputError
 from wolfnav.recorder.writer import COUNTS_NAME, META_NAME, header_stamp_ns, key_of, sidecar_path
@@ -94,18 +96,27 @@ class Log:
         return [m for m in self.messages if m.key == key]
 
     def decoded(self, key: str) -> list[tuple[Message, Any]]:
-        """Every typed message of `key`, decoded (payloads set aside are left out)."""
+        """Every typed message of `key` that a service on the bus would have been handed, decoded
+        (see iter_decoded); payloads set aside are left out."""
         return [(m, msg) for m, msg in self.iter_decoded() if m.key == key]
 
+    def rejected(self) -> Counter[str]:
+        """Per key, the typed messages that `decoded` leaves out (the bus would have dropped them)."""
+        typed = Counter(m.key for m in self.messages if m.type)
+        typed.subtract(m.key for m, _ in self.iter_decoded())
+        return +typed
+
     def iter_decoded(self) -> Iterator[tuple[Message, Any]]:
-        """Every typed message that decodes, in log order; a Twist comes as a TwistStamped
-        whose stamp is the latest clock or odom stamp before it (a Twist carries none)."""
+        """Every typed message that passes the bus node's checks (wolfnav.schemas.validate: it
+        decodes, its values are finite, its sizes and positions make sense), in log order; a
+        Twist comes as a TwistStamped whose stamp is the latest clock or odom stamp before it (a
+        Twist carries none)."""
         sim_ns = 0
         for m in self.messages:
             if not m.type:
                 continue
             try:
-                msg = m.decode()
+                msg = validate.decode(m.type, m.data)
             except codec.DecodeError:
                 continue
             if m.key in ("clock", "odom") and m.stamp_ns is not None:
@@ -113,6 +124,12 @@ class Log:
             if m.type == TWIST:
                 msg = msgs.TwistStamped(header=msgs.header(sim_ns * 1e-9, "base_link"), twist=msg)
             yield m, msg
+
+    def rejected(self) -> Counter[str]:
+        """Per key, the typed messages that `decoded` leaves out (the bus would have dropped them)."""
+        typed = Counter(m.key for m in self.messages if m.type)
+        typed.subtract(m.key for m, _ in self.iter_decoded())
+        return +typed
 
 
 def _check_magic(path: str) -> None:

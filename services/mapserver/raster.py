@@ -13,13 +13,13 @@ import numpy as np
 
 from wolfnav.errors import InputError
 from wolfnav.mapgrid import Grid
+from wolfnav.schemas.validate import MAX_GRID_CELLS  # the bus's bound: a map it would drop is not made
 from wolfnav.world.model import Obstacle, Scenario
 
 OCCUPIED = 100
 FREE = 0
-# Cells a grid may have: 5000 x 5000 is 250 m x 250 m at 0.05 m. The planner keeps several
-# float64 layers of this size (costs, distances), so 25 M cells already take about 1 GB.
-MAX_GRID_CELLS = 25_000_000
+# MAX_GRID_CELLS: 5000 x 5000 is 250 m x 250 m at 0.05 m. The planner keeps several float64
+# layers of this size (costs, distances), so 25 M cells already take about 1 GB.
 
 
 def obstacle_mask(obstacle: Obstacle, xs: np.ndarray, ys: np.ndarray) -> np.ndarray:

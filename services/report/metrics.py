@@ -1,8 +1,12 @@
 """A run's metrics from its MCAP alone: `run_metrics(log)`; the `run --json` keys: `summary(log)`.
 
-Definitions (sim time comes from header stamps, wall time from log_time):
-- reached: any sim/status with goal_reached; without sim/status, an odom within the goal tolerance
-  of goal_pose (tolerance from the log's `goal_tolerance_m` metadata, else 0.25 m).
+Definitions (sim time comes from header stamps, wall time from log_time). Only messages the bus
+would have handed a service count (`Log.decoded`: wolfnav.schemas.validate's checks); per key,
+`topics` gives how many were `rejected`.
+- reached: the first sim/status with goal_reached whose ground truth agrees: the odom with its stamp
+  (else the first one after it, else the last one) within the goal tolerance of goal_pose, whatever
+  the status says; without sim/status, the first odom within the tolerance. Tolerance from the
+  log's `goal_tolerance_m` metadata, else 0.25 m. No goal_pose or no odom: not reached.
 - time_s: sim seconds from the first movement (the first odom more than 1 mm from the first one,
   or with |v| > 1 mm/s) to the first instant the goal counts as reached. Not reached: from the first
   movement to the last odom (the time driven), with reached = false. Measured from movement, not from
@@ -17,7 +21,11 @@ Definitions (sim time comes from header stamps, wall time from log_time):
   own clearance_m (edge to nearest obstacle or wall).
 - min_scan_range_m: the least finite lidar range.
 - collisions: the last sim/status collisions count (it only grows).
-- mean_abs_dw_rps: mean |ω_k - ω_(k-1)| over consecutive cmd_vel; heading_change_rad: the sum of
+- control_steps: the scans answered before the goal was reached (all, when not reached), i.e. cmd_vel
+  of distinct stamps: a lockstep sim republishes scan(0) until the first plan, a wall-clock-dependent
+  number of times, and each copy may be answered again; the first arrival of each stamp counts. The
+  answer to the scan at the goal instant is not a step to the goal (and may miss the recording).
+- mean_abs_dw_rps: mean |ω_k - ω_(k-1)| over consecutive control steps; heading_change_rad: the sum of
   |Δθ| over consecutive odoms (unwrapped).
 - control latency: for each scan, log_time of the cmd_vel carrying its stamp minus its log_time
   (median, p99, ms; unanswered scans counted apart).
@@ -36,6 +44,7 @@ from wolfnav.world.geometry import box_sdf, circle_sdf, polyline_length
 
 MOVE_EPS_M = 1e-3
 DEFAULT_GOAL_TOLERANCE_M = 0.25
+GOAL_EPS_M = 1e-9  # the sim compared the same floats; this only absorbs rounding
 CYLINDER, CUBE = 3, 1  # visualization_msgs/Marker types
 
 
@@ -89,6 +98,32 @@ def _clearance(log: Log, t: np.ndarray, xy: np.ndarray) -> float | None:
     return best if math.isfinite(best) else None
 
 
+def _reached_at(statuses: list, goal, tol: float, t: np.ndarray, xy: np.ndarray) -> float | None:
+    """The sim time the goal counts as reached (see the module docstring), or None."""
+    if goal is None or len(t) == 0:
+        return None
+    within = np.hypot(xy[:, 0] - goal[0], xy[:, 1] - goal[1]) <= tol + GOAL_EPS_M
+    if not statuses:
+        near = np.flatnonzero(within)
+        return float(t[near[0]]) if near.size else None
+    for s in statuses:
+        if s.goal_reached:
+            ts = _stamp(s)
+            i = min(int(np.searchsorted(t, ts, side="left")), len(t) - 1)  # at ts, else after, else last
+            if within[i]:
+                return ts
+    return None
+
+
+def _control_steps(log: Log, t_reached: float | None) -> list:
+    """One cmd_vel per stamp (the first that arrived), in stamp order; before t_reached if given."""
+    first: dict[int, Any] = {}
+    for _, cmd in log.decoded("cmd_vel"):
+        if t_reached is None or _stamp(cmd) < t_reached:
+            first.setdefault(m.to_ns(cmd.header.stamp), cmd)
+    return [first[k] for k in sorted(first)]
+
+
 def _percentile(a: list[float], q: float) -> float | None:
     return float(np.percentile(np.asarray(a), q)) if a else None
 
@@ -106,13 +141,7 @@ def run_metrics(log: Log, robot_radius_m: float | None = None, goal_tolerance_m:
     statuses = sorted((msg for _, msg in log.decoded("sim/status")), key=_stamp)
     plans = [msg for _, msg in log.decoded("plan")]
 
-    t_reached = None
-    if statuses:
-        hits = [_stamp(s) for s in statuses if s.goal_reached]
-        t_reached = hits[0] if hits else None
-    elif goal is not None and len(t):
-        near = np.flatnonzero(np.hypot(xy[:, 0] - goal[0], xy[:, 1] - goal[1]) <= tol)
-        t_reached = float(t[near[0]]) if near.size else None
+    t_reached = _reached_at(statuses, goal, tol, t, xy)
     reached = t_reached is not None
 
     t_move = None
@@ -135,7 +164,7 @@ def run_metrics(log: Log, robot_radius_m: float | None = None, goal_tolerance_m:
     finite = [r for r in finite if r.size]
     min_range = float(min(r.min() for r in finite)) if finite else None
 
-    cmds = sorted((msg for _, msg in log.decoded("cmd_vel")), key=_stamp)
+    cmds = _control_steps(log, t_reached)
     w_cmd = np.array([c.twist.angular.z for c in cmds], dtype=float)
     mean_dw = float(np.abs(np.diff(w_cmd)).mean()) if len(w_cmd) > 1 else None
     heading_change = float(np.abs(np.diff(np.unwrap(st[:, 2]))).sum()) if len(t) > 1 else 0.0
@@ -183,6 +212,7 @@ def topic_stats(log: Log) -> dict[str, dict[str, Any]]:
     out: dict[str, dict[str, Any]] = {}
     by: dict[str, list[int]] = {}
     types: dict[str, str] = {}
+    rejected = log.rejected()
     for msg_ in log.messages:
         by.setdefault(msg_.key, []).append(msg_.log_time_ns)
         types.setdefault(msg_.key, msg_.type)
@@ -190,7 +220,7 @@ def topic_stats(log: Log) -> dict[str, dict[str, Any]]:
         times = by[key]
         span = (max(times) - min(times)) * 1e-9
         out[key] = {"count": len(times), "rate_hz": (len(times) - 1) / span if span > 0 else None,
-                    "type": types[key] or "(raw)"}
+                    "type": types[key] or "(raw)", "rejected": rejected[key]}
     return out
 
 
