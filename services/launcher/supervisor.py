@@ -20,6 +20,28 @@ if TYPE_CHECKING:
 log = logging.getLogger("wolfnav.launcher")
 
 
+def _load_prctl():
+    try:
+        import ctypes
+        return ctypes.CDLL(None, use_errno=True).prctl
+    except (OSError, AttributeError):  # not Linux: nothing to set
+        return None
+
+
+_PRCTL = _load_prctl()  # looked up here, in the parent: the child between fork and exec does no imports
+
+
+def _stop_with_parent() -> None:
+    """In the child, before exec: SIGTERM it when the launcher dies (Linux PR_SET_PDEATHSIG = 1).
+
+    A service runs in a session of its own so that a Ctrl-C in the terminal reaches the launcher
+    alone, which stops the services in order; but then a launcher killed with SIGKILL (a test's
+    timeout, the OOM killer) left its whole graph running. SIGTERM lets the recorder finish its
+    file."""
+    if _PRCTL is not None:
+        _PRCTL(1, int(signal.SIGTERM), 0, 0, 0)
+
+
 @dataclass
 class ServiceProcess:
     name: str
@@ -40,7 +62,7 @@ class ServiceProcess:
         out = open(self.log_path, "ab")
         self.proc = subprocess.Popen([sys.executable, "-m", "wolfnav.cli", *self.argv], env=self.env,
                                      stdout=out, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
-                                     start_new_session=True)
+                                     start_new_session=True, preexec_fn=_stop_with_parent)
         out.close()
 
     @property
