@@ -27,6 +27,15 @@ def wait_port(port: int, timeout_s: float = 10.0) -> None:
     raise TimeoutError(f"nothing listens on 127.0.0.1:{port} after {timeout_s} s")
 
 
+def pid_running(pid: int) -> bool:
+    """Whether `pid` runs (a zombie nobody has reaped yet counts as gone)."""
+    try:
+        with open(f"/proc/{pid}/stat") as f:
+            return f.read().rsplit(")", 1)[1].split()[0] != "Z"
+    except (OSError, IndexError):
+        return False
+
+
 def _send(send, pid: int, signum: int) -> bool:
     """`send(pid, signum)` (os.kill or os.killpg); False when the process is already gone."""
     try:

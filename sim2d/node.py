@@ -107,9 +107,9 @@ def _lockstep(node: Node, handler: SimHandler, publish, feed, timeout_s: float,
     at_tick = False  # just past a control tick: the pose is the one its sim/status reported
     while not node.stop.is_set():
         if handler.awaiting is None:
-            ended = "goal reached" if handler.goal_reached() else (
-                "contact" if stop_on_collision and handler.sim.collisions else None)
-            if at_tick and ended:
+            ended = at_tick and ("goal reached" if handler.goal_reached() else (
+                "contact" if stop_on_collision and handler.sim.collisions else None))
+            if ended:
                 # The run is over: time stops here (that tick's sim/status reported it), so that two
                 # lockstep runs record the same sequence however long the launcher takes to stop
                 # everyone; after a contact the launcher ends the run unless told to go on.

@@ -52,6 +52,7 @@ import numpy as np
 
 from wolfnav.bench import chaos_logs, chaos_payloads
 from wolfnav.bench.report import Progress, parse_names, print_table, write_json
+from wolfnav.netutil import pid_running
 
 KINDS = ("kill", "stop", "flood", "far_goal", "bad_map", "fake_success")
 # How often each kind is drawn. A fake success ends the run at once (while the verdict trusts it),
@@ -260,15 +261,6 @@ class RunContext:
         self.services_dir = self.folder / f"run-{self.index}.services"
 
 
-def _alive(pid: int) -> bool:
-    """Running (a zombie the launcher has not reaped yet counts as dead)."""
-    try:
-        with open(f"/proc/{pid}/stat") as f:
-            return f.read().rsplit(")", 1)[1].split()[0] != "Z"
-    except (OSError, IndexError):
-        return False
-
-
 def _log_size(path: Path) -> int:
     try:
         return path.stat().st_size
@@ -382,7 +374,7 @@ def _track(ctx: RunContext, state: dict, incarnations: dict[int, Incarnation], t
             start = earlier[-1].log_to if earlier else 0
             incarnations[pid] = Incarnation(service, pid, start, now)
     for inc in incarnations.values():
-        if inc.ended_mono is None and not _alive(inc.pid):
+        if inc.ended_mono is None and not pid_running(inc.pid):
             log = ctx.services_dir / f"{inc.service}.log"
             inc.ended_mono, inc.sim_t_end = now, tap.sim_t
             inc.log_to = _log_size(log)
@@ -406,7 +398,7 @@ def _inject(f: Fault, incarnations, tap: Tap, stopped: dict, obs: dict) -> None:
     f.injected_sim_s, f.injected_mono = round(tap.sim_t, 3), time.monotonic()
     if f.kind in ("kill", "stop"):
         inc = _current(incarnations, f.target)
-        if inc is None or not _alive(inc.pid):
+        if inc is None or not pid_running(inc.pid):
             f.detail, f.injected_sim_s = f"{f.target} not running: skipped", None
             return
         if f.kind == "kill":
@@ -462,7 +454,7 @@ def _finish_launcher(launcher: subprocess.Popen, incarnations: dict[int, Incarna
             _signal(launcher.pid, signal.SIGKILL)
             launcher.wait(10.0)
     for inc in incarnations.values():
-        if _alive(inc.pid):  # an orphan of a launcher that died or was killed
+        if pid_running(inc.pid):  # an orphan of a launcher that died or was killed
             _signal(inc.pid, signal.SIGCONT)
             _signal(inc.pid, signal.SIGKILL)
 

@@ -9,18 +9,9 @@ import time
 
 import pytest
 
-from tests.procs import REPO
+from wolfnav.netutil import pid_running
 
 pytestmark = pytest.mark.process
-
-
-def _alive(pid: int) -> bool:
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return False
-    with open(f"/proc/{pid}/stat") as f:  # a zombie waiting for init to reap it is gone too
-        return f.read().split(") ")[-1][0] != "Z"
 
 
 def test_services_stop_when_the_launcher_is_killed(tmp_path):
@@ -43,9 +34,9 @@ def test_services_stop_when_the_launcher_is_killed(tmp_path):
         os.killpg(launcher.pid, signal.SIGKILL)
         launcher.wait()
         deadline = time.monotonic() + 20
-        while time.monotonic() < deadline and any(_alive(p) for p in pids):
+        while time.monotonic() < deadline and any(pid_running(p) for p in pids):
             time.sleep(0.2)
-        left = [p for p in pids if _alive(p)]
+        left = [p for p in pids if pid_running(p)]
         assert not left, f"services left running after the launcher died: {left}"
     finally:
         for p in pids:
