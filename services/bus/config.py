@@ -110,6 +110,11 @@ class BusOptions:
         conf.insert_json5("connect/endpoints", json.dumps(connect))
         # Advanced publishers (late-joiner caches) need sample timestamps.
         conf.insert_json5("timestamping/enabled", "true")
+        if mode == "router":
+            # zenoh's router waits scouting/delay (500 ms) in open() for peers to scout; with
+            # multicast off there is no one to scout, and `wolfnav run` paid it before any service
+            # could start. Peers connect to it; nothing else changes.
+            conf.insert_json5("scouting/delay", "0")
         return conf
 
 
