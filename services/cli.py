@@ -6,6 +6,7 @@ A subcommand module provides `add_arguments(parser)` and `main(args) -> int`.
 from __future__ import annotations
 
 import argparse
+import gc
 import importlib
 import sys
 
@@ -46,6 +47,7 @@ def _top_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
+    as_program = argv is None  # the `wolfnav` command or `python -m wolfnav.cli`, not a caller in-process
     argv = list(sys.argv[1:] if argv is None else argv)
     if argv and argv[0] in ("-V", "--version"):
         from wolfnav import __version__
@@ -75,7 +77,7 @@ def main(argv: list[str] | None = None) -> int:
     module.add_arguments(parser)
     args = parser.parse_args(rest)  # exits 2 on usage errors, as argparse does
     try:
-        return int(module.main(args) or 0)
+        return _run(module, args, as_program)
     except InputError as exc:
         print(f"wolfnav {name}: error: {exc}", file=sys.stderr)
         return 2
@@ -87,6 +89,17 @@ def main(argv: list[str] | None = None) -> int:
     except BrokenPipeError:  # `wolfnav report LOG | head`: the reader left, nothing is wrong
         sys.stderr.close()
         return 0
+
+
+def _run(module, args: argparse.Namespace, as_program: bool) -> int:
+    try:
+        return int(module.main(args) or 0)
+    finally:
+        if as_program:
+            # Everything alive now lives until the process ends: out of the collector's reach, the
+            # interpreter's exit skips walking it (numba's object graph made a planner's exit take
+            # 0.3-0.7 s). Files are closed and flushed by the code that owns them, not the collector.
+            gc.freeze()
 
 
 if __name__ == "__main__":

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import faulthandler
+import gc
 import logging
 import os
 import signal
@@ -56,6 +57,9 @@ def run_service(service: str, args: argparse.Namespace, loop: Callable[[Node], i
     # service alive may stop it at once, and a SIGTERM before the watcher killed it with -15.
     stop = threading.Event()
     on_stop_signals(lambda signum: stop.set())
+    # What the imports and warm-up made (numpy, numba, message classes) stays for the process's
+    # life: frozen, the collector's full passes during the run no longer walk it.
+    gc.freeze()
     node = Node(service, options, strict=strict, default_mode=default_mode, stop=stop)
     code = 1
     try:
