@@ -2,9 +2,22 @@
 
 `make_controller("idwa" | "dwa", config)` gives a `Controller`; `Controller.step(Input) -> Output`.
 The bus node (services/controller/node.py) turns messages into `Input` and `Output` into messages.
-"""
-from wolfnav.controller.config import ControllerConfig
-from wolfnav.controller.core import CONTROLLERS, Controller, CriticScore, Input, Output, Scan, Status, make_controller
 
-__all__ = ["CONTROLLERS", "Controller", "ControllerConfig", "CriticScore", "Input", "Output", "Scan", "Status",
-           "make_controller"]
+The names below are loaded on first use: `wolfnav run` reads the controller's command-line
+variants (controller/variants.py) without paying for the core's numpy and scipy imports.
+"""
+from __future__ import annotations
+
+import importlib
+
+_WHERE = {"ControllerConfig": "wolfnav.controller.config"} | {
+    name: "wolfnav.controller.core"
+    for name in ("CONTROLLERS", "Controller", "CriticScore", "Input", "Output", "Scan", "Status", "make_controller")}
+
+__all__ = sorted(_WHERE)
+
+
+def __getattr__(name: str):
+    if name in _WHERE:
+        return getattr(importlib.import_module(_WHERE[name]), name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -28,6 +28,7 @@ from wolfnav.bus.service import add_service_arguments, run_service
 from wolfnav.controller.config import ControllerConfig
 from wolfnav.controller.core import CONTROLLERS, make_controller
 from wolfnav.controller.handler import ControllerHandler
+from wolfnav.controller.variants import add_variant_arguments
 from wolfnav.errors import InputError
 
 SERVICE = "controller"
@@ -39,29 +40,6 @@ REPLAN_WAIT_S = 1.5
 PLAN_WAIT_S = 10.0  # lockstep: a scan without plan or goal waits this long for the first plan (the sim does too)
 NEW_PLAN_WAIT_S = REPLAN_WAIT_S  # lockstep: the same for the plan of a new goal, while the sim's tick waits
 LATER_SCANS = 1  # scans kept while an earlier one waits: the newest wins
-
-
-def add_variant_arguments(p: argparse.ArgumentParser) -> None:
-    """The controller variants (ablations and our prediction); `wolfnav run` passes them on."""
-    p.add_argument("--no-adaptive-speed", action="store_true", help="idwa ablation: fixed speed weight, no ξ (29)")
-    p.add_argument("--no-path-offset", action="store_true", help="idwa ablation: no offset term Mis (30)-(32)")
-    g = p.add_mutually_exclusive_group()
-    g.add_argument("--no-predict-motion", dest="predict_motion", action="store_false", default=None,
-                   help="no moving-obstacle prediction (the paper's IDWA; the default for dwa)")
-    g.add_argument("--predict-motion", dest="predict_motion", action="store_true",
-                   help="predict lidar-tracked moving obstacles (ours; the default for idwa)")
-
-
-def variant_flags(args: argparse.Namespace) -> list[str]:
-    """add_variant_arguments' options as given, back into command-line flags."""
-    flags = []
-    if args.no_adaptive_speed:
-        flags.append("--no-adaptive-speed")
-    if args.no_path_offset:
-        flags.append("--no-path-offset")
-    if args.predict_motion is not None:
-        flags.append("--predict-motion" if args.predict_motion else "--no-predict-motion")
-    return flags
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:

@@ -27,7 +27,7 @@ from wolfnav.schemas import messages as m
 from wolfnav.bus.stopsignal import on_stop_signals
 from wolfnav.bus import BusOptions, Node
 from wolfnav.bus.service import setup_logging
-from wolfnav.controller.node import add_variant_arguments, variant_flags
+from wolfnav.controller.variants import add_variant_arguments, variant_flags
 from wolfnav.errors import InputError
 from wolfnav.launcher.graph import NodeSpec, RobotSpec, load_graph, resolve_graph
 from wolfnav.launcher.monitor import RunMonitor
@@ -40,7 +40,7 @@ SETTLE_WAIT_S = 2.0  # wall seconds a run-ending sim/status waits for the odom o
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    from wolfnav.planner.core import PLANNERS  # the one list, shared with `wolfnav plan` and the planner
+    from wolfnav.planner.names import PLANNERS  # the one list, shared with `wolfnav plan` and the planner
     p.add_argument("scenario", nargs="?", default="paper-s2", metavar="SCENARIO",
                    help="scenario file or packaged name (default paper-s2; `wolfnav scenarios` lists them)")
     p.add_argument("--graph", metavar="FILE",

@@ -23,7 +23,7 @@ RECORDINGS = "/data"  # the recordings volume inside the containers
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    from wolfnav.planner.core import PLANNERS
+    from wolfnav.planner.names import PLANNERS
     p.add_argument("scenario", nargs="?", default="paper-s2", metavar="SCENARIO",
                    help="packaged scenario name (inside the image) the graph is filled with (default paper-s2)")
     p.add_argument("--graph", metavar="FILE", help="process graph file or packaged name (default: default)")

@@ -30,6 +30,7 @@ import numpy as np
 from wolfnav.costmap import Inflation
 from wolfnav.mapgrid import Grid
 from wolfnav.planner import optimizers
+from wolfnav.planner.names import GUIDED, PLANNERS
 from wolfnav.planner.guide import astar_cells, turning_points
 from wolfnav.planner.pathcost import PathCost, PathCostWeights, _cached, _grid_key, clearance_field, free_labels
 from wolfnav.planner.postprocess import refine, shortcut
@@ -350,13 +351,6 @@ def guided_plan(grid: Grid | None, start, goal, planner: str, seed: int, config:
                       res.curve)
 
 
-# planner name -> optimizer name in wolfnav.planner.optimizers
-# "gsgwo" = our default reading (Smax = 10), planned as the paper plans (W fixed, straight-line
-# pack, r + margin); "gsgwo-paper" = the strict readings (Table 2's Smax = 20), planned the same way;
-# "gsgwo-guided" = gsgwo's optimizer around the guide on the costmap. Opt-in, not the default: its
-# routes through the soft zone expose a controller collision on paper-dyn-4..6 (planner README).
-PLANNERS = {"gsgwo": "gsgwo", "gsgwo-guided": "gsgwo", "gsgwo-paper": "gsgwo-paper", "gwo": "gwo", "pso": "pso"}
-GUIDED = ("gsgwo-guided",)  # the planners that plan on the costmap around the guide
 
 
 @dataclass(frozen=True)
