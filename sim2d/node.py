@@ -55,8 +55,9 @@ def main(args: argparse.Namespace) -> int:
     if not (math.isfinite(args.lockstep_timeout) and args.lockstep_timeout > 0.0):
         raise InputError(f"must be a finite number > 0, not {args.lockstep_timeout}", field="--lockstep-timeout")
     scenario = load_scenario(args.scenario)  # bad input fails here, before any session opens
-    return run_service("sim", args, lambda node: serve(node, Sim(scenario, args.seed), args.rate,
-                                                       args.lockstep_timeout, not args.continue_on_collision))
+    sim = Sim(scenario, args.seed)  # built before the session opens (while a launcher holds the sim back)
+    return run_service("sim", args, lambda node: serve(node, sim, args.rate, args.lockstep_timeout,
+                                                       not args.continue_on_collision))
 
 
 def serve(node: Node, sim: Sim, rate: float, lockstep_timeout_s: float = LOCKSTEP_TIMEOUT_S,

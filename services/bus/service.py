@@ -34,6 +34,28 @@ def _exit_if_stuck(timeout_s: float, code: int) -> None:
     t.start()
 
 
+GATE_ENV = "WOLFNAV_START_GATE"  # a pipe's read end: open the session once a byte comes
+
+
+def _wait_for_gate(stop: threading.Event) -> bool:
+    """Hold a service started ahead of its turn until its launcher lets it go (one byte on the
+    pipe named in WOLFNAV_START_GATE): its imports and set-up overlap the others' start-up, while
+    its session (and liveliness token) still opens in the graph's order. False when stopped, or
+    when the pipe closes without the byte (its launcher is gone)."""
+    fd = os.environ.pop(GATE_ENV, "")
+    if not fd:
+        return True
+    import select
+    gate = int(fd)
+    try:
+        while not stop.is_set():
+            if select.select([gate], [], [], 0.05)[0]:
+                return bool(os.read(gate, 1))
+        return False
+    finally:
+        os.close(gate)
+
+
 def setup_logging(service: str) -> logging.Logger:
     level = os.environ.get("WOLFNAV_LOG", "INFO").upper()
     logging.basicConfig(level=getattr(logging, level, logging.INFO), stream=sys.stderr,
@@ -60,6 +82,8 @@ def run_service(service: str, args: argparse.Namespace, loop: Callable[[Node], i
     # What the imports and warm-up made (numpy, numba, message classes) stays for the process's
     # life: frozen, the collector's full passes during the run no longer walk it.
     gc.freeze()
+    if not _wait_for_gate(stop):
+        return 0  # stopped (or its launcher gone) before its turn came: no session was opened
     node = Node(service, options, strict=strict, default_mode=default_mode, stop=stop)
     code = 1
     try:

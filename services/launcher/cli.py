@@ -5,7 +5,8 @@ printed (docs/interfaces.md §2).
 The launcher's own session is the router (on a free loopback port) that all services connect to;
 peers then link directly by gossip. It starts the recorder, map server, planner, controller (and
 viz) first (the graph's order), waits for their liveliness tokens, publishes the goal, and only then starts the sim,
-so time starts with everyone listening. It supervises: a service that dies is restarted with
+so time starts with everyone listening. (The sim's process starts with the others, imports and builds its world,
+and is held before its session opens until then: wolfnav.bus.service's start gate.) It supervises: a service that dies is restarted with
 back-off (0.5 s, 1 s, 2 s; three tries), logged on rosout and so recorded. The sim is not
 restarted: a new sim would be a new world, so its death ends the run as failed.
 """
@@ -251,6 +252,8 @@ def main(args: argparse.Namespace) -> int:
         after_goal = [s for s in services if s.spec.start == "after_goal"]
         for s in before_sim:
             s.start()
+        for s in after_goal:
+            s.prestart()  # imports and builds its world meanwhile; its session opens at start()
         missing = _wait_alive(buses, before_sim, STARTUP_TIMEOUT_S)
         if missing:
             return _startup_failure(missing, services, node)

@@ -57,13 +57,45 @@ class ServiceProcess:
     pending_restart: bool = False
     spec: "NodeSpec | None" = None  # the graph node it runs (arguments, restart policy, output)
 
+    gate: int | None = None  # write end of the start gate of a service started ahead (prestart)
+
     def start(self) -> None:
+        """Start the process, or let a prestarted one go on (open its session)."""
+        if self.gate is not None:
+            try:
+                os.write(self.gate, b"1")
+            except OSError:  # it died while held: the supervisor sees the exit code
+                pass
+            os.close(self.gate)
+            self.gate = None
+            return
+        self._spawn(self.env, ())
+
+    def prestart(self) -> None:
+        """Start the process now but hold it before its session opens until `start()`: its
+        imports and set-up (the sim's world) overlap the other services' start-up
+        (wolfnav.bus.service: the gate)."""
+        from wolfnav.bus.service import GATE_ENV
+
+        read_end, self.gate = os.pipe()
+        try:
+            self._spawn({**self.env, GATE_ENV: str(read_end)}, (read_end,))
+        finally:
+            os.close(read_end)
+
+    def _spawn(self, env: dict[str, str], pass_fds: tuple[int, ...]) -> None:
         self.log_path.parent.mkdir(parents=True, exist_ok=True)
         out = open(self.log_path, "ab")
-        self.proc = subprocess.Popen([sys.executable, "-m", "wolfnav.cli", *self.argv], env=self.env,
+        self.proc = subprocess.Popen([sys.executable, "-m", "wolfnav.cli", *self.argv], env=env,
                                      stdout=out, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
-                                     start_new_session=True, preexec_fn=_stop_with_parent)
+                                     start_new_session=True, preexec_fn=_stop_with_parent, pass_fds=pass_fds)
         out.close()
+
+    def close_gate(self) -> None:
+        """A held process's gate closed without letting it go: it stops without opening a session."""
+        if self.gate is not None:
+            os.close(self.gate)
+            self.gate = None
 
     @property
     def running(self) -> bool:
@@ -110,6 +142,7 @@ def stop_all(services: list[ServiceProcess], timeout_s: float = 10.0) -> None:
     """SIGINT everyone at once, then SIGKILL whoever is still there after timeout_s."""
     for s in services:
         s.signal(signal.SIGINT)
+        s.close_gate()
     deadline = time.monotonic() + timeout_s
     for s in services:
         if not s.wait(max(0.0, deadline - time.monotonic())):
