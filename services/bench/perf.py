@@ -14,7 +14,7 @@ COLUMNS = ["part", "metric", "median", "p99", "value", "unit", "target", "note"]
 def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--quick", action="store_true", help="fewer samples (for tests)")
     p.add_argument("--only", action="append", default=[], metavar="PART",
-                   help="run only these parts (e.g. codec, bus, sim, plan, control, recorder, e2e)")
+                   help="run only these parts (e.g. codec, bus, sim, plan, control, recorder, e2e, wall)")
     p.add_argument("--out", default="logs/bench", help="folder for the JSON (default logs/bench)")
 
 
