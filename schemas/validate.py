@@ -33,15 +33,9 @@ import numpy as np
 
 from wolfnav.schemas import codec
 
-WORLD_LIMIT_M = 10_000.0  # |x|, |y|, |z| of any position [m]
-MAX_PATH_POSES = 100_000
-MAX_PATH_LENGTH_M = 50_000.0  # a 5 cm resampling of the longest path: 10^6 points, 16 MB
-MAX_GRID_CELLS = 25_000_000  # 250 m x 250 m at 5 cm; the mapserver refuses to make more (mapserver.raster)
-MIN_RESOLUTION_M, MAX_RESOLUTION_M = 1e-3, 100.0
-MAX_BEAMS = 100_000
-MAX_SPEED_MPS = 100.0
-MAX_TURN_RPS = 100.0
-MAX_MARKERS = 100_000
+from wolfnav.schemas.limits import (MAX_BEAMS, MAX_GRID_CELLS, MAX_MARKERS, MAX_PATH_LENGTH_M,  # noqa: F401
+                                    MAX_PATH_POSES, MAX_RESOLUTION_M, MAX_SPEED_MPS, MAX_TURN_RPS,
+                                    MIN_RESOLUTION_M, WORLD_LIMIT_M)
 
 
 class InvalidMessage(codec.DecodeError):

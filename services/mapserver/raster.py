@@ -13,7 +13,7 @@ import numpy as np
 
 from wolfnav.errors import InputError
 from wolfnav.mapgrid import Grid
-from wolfnav.schemas.validate import MAX_GRID_CELLS  # the bus's bound: a map it would drop is not made
+from wolfnav.schemas.limits import MAX_GRID_CELLS  # the bus's bound: a map it would drop is not made
 from wolfnav.world.model import Obstacle, Scenario
 
 OCCUPIED = 100
