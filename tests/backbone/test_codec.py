@@ -131,3 +131,26 @@ def test_custom_types_registered():
     for typename in ("wolfnav_msgs/msg/PlannerStatus", "wolfnav_msgs/msg/ControllerStatus", "wolfnav_msgs/msg/SimStatus"):
         assert typename in codec.CUSTOM_TYPES
         assert codec.msg_class(typename).__msgtype__ == typename
+
+
+def test_the_core_store_encodes_and_defines_every_topic_type_as_the_whole_jazzy_store_does():
+    """The store starts with CORE_TYPES from a cache; its bytes and MCAP schemas must be those of
+    rosbags' whole Jazzy store (plus our types)."""
+    from wolfnav import topics
+
+    full = codec._full_typestore()
+    for t in topics.TOPICS.values():
+        assert codec.definition(t.type) == full.generate_msgdef(t.type, ros_version=2)[0], t.type
+        assert codec.TYPESTORE.hash_rihs01(t.type) == full.hash_rihs01(t.type), t.type
+        msg = sample_message(t.key)
+        assert codec.encode(t.type, msg) == bytes(full.serialize_cdr(msg, t.type, little_endian=True)), t.type
+
+
+def test_a_jazzy_type_outside_the_core_set_is_added_on_first_use():
+    imu = codec.msg_class("sensor_msgs/msg/Imu")
+    assert "sensor_msgs/msg/Imu" in codec.TYPESTORE.fielddefs
+    assert "MSG: geometry_msgs/Vector3" in codec.definition("sensor_msgs/msg/Imu")
+    assert imu.__msgtype__ == "sensor_msgs/msg/Imu"
+    assert "no_such_msgs/msg/Nothing" not in codec.TYPESTORE.fielddefs
+    with pytest.raises(KeyError, match="unknown message type"):
+        codec.msg_class("no_such_msgs/msg/Nothing")
