@@ -53,6 +53,9 @@ class Event:
     received_ns: int  # time.monotonic_ns() at arrival, for latency measurements only
 
 
+_WAKE = Event("", None, 0)  # queued by Node.wake: no message, only the end of a wait
+
+
 class _RateLimitedLog:
     def __init__(self, period_s: float = 1.0):
         self.period_s = period_s
@@ -243,25 +246,37 @@ class Node:
             self._warn("overflow", f"{self.service}: event queue full, dropping {event.key}")
 
     def next_event(self, timeout_s: float | None = None) -> Event | None:
-        """The next queued event, or None on timeout or once stopping."""
+        """The next queued event, or None on timeout or once stopping (at once after `wake()`)."""
         deadline = None if timeout_s is None else time.monotonic() + timeout_s
         while not self.stop.is_set():
             wait = 0.1 if deadline is None else min(0.1, deadline - time.monotonic())
             if wait <= 0:
                 return None
             try:
-                return self._events.get(timeout=wait)
+                event = self._events.get(timeout=wait)
             except queue.Empty:
                 continue
+            if event is not _WAKE:
+                return event
         return None
+
+    def wake(self) -> None:
+        """End a `next_event` wait now (called once `stop` is set, so a stopping service does not
+        sit out the rest of its poll)."""
+        try:
+            self._events.put_nowait(_WAKE)
+        except queue.Full:  # a full queue wakes the reader anyway
+            pass
 
     def drain(self) -> list[Event]:
         out = []
         while True:
             try:
-                out.append(self._events.get_nowait())
+                event = self._events.get_nowait()
             except queue.Empty:
                 return out
+            if event is not _WAKE:
+                out.append(event)
 
     # --- liveliness ---------------------------------------------------------------------------
     def watch_alive(self, callback: Callable[[str, bool], None]) -> None:
@@ -304,7 +319,10 @@ class Node:
     def install_signal_handlers(self) -> None:
         """SIGINT/SIGTERM set `stop` (from a watcher thread, see stopsignal); the service loop
         returns and the node closes cleanly."""
-        on_stop_signals(lambda signum: self.stop.set())
+        def on_stop(signum: int) -> None:
+            self.stop.set()
+            self.wake()
+        on_stop_signals(on_stop)
 
     def close(self) -> None:
         if self._closed:

@@ -78,13 +78,20 @@ def run_service(service: str, args: argparse.Namespace, loop: Callable[[Node], i
     # The signal watcher goes in before the session declares the liveliness token: whoever sees the
     # service alive may stop it at once, and a SIGTERM before the watcher killed it with -15.
     stop = threading.Event()
-    on_stop_signals(lambda signum: stop.set())
+    opened: list[Node] = []
+
+    def on_stop(signum: int) -> None:
+        stop.set()
+        for n in opened:
+            n.wake()
+    on_stop_signals(on_stop)
     # What the imports and warm-up made (numpy, numba, message classes) stays for the process's
     # life: frozen, the collector's full passes during the run no longer walk it.
     gc.freeze()
     if not _wait_for_gate(stop):
         return 0  # stopped (or its launcher gone) before its turn came: no session was opened
     node = Node(service, options, strict=strict, default_mode=default_mode, stop=stop)
+    opened.append(node)  # a stop before this line: next_event sees `stop` before it waits
     code = 1
     try:
         code = int(loop(node) or 0)
