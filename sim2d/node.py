@@ -11,12 +11,18 @@ paces the 0.01 s physics steps against the wall clock:
                    first plan it idles without bound, republishing t = 0 (a sim alone waits for
                    its planner); `wolfnav run` ends a run whose time does not start or stops
                    (wolfnav.launcher.monitor's stall rule)
+    --hold-for S,..  lockstep: time does not advance while one of these services, once seen alive,
+                   has lost its liveliness token (a recorder or controller being restarted), up
+                   to HOLD_MAX_S wall seconds per absence; so a restart loses no sim time from the
+                   recording and the robot does not drive on blind. `wolfnav run` holds for its
+                   recorder and controller.
 """
 from __future__ import annotations
 
 import argparse
 import logging
 import math
+import threading
 import time
 
 from wolfnav import topics
@@ -32,6 +38,8 @@ log = logging.getLogger("wolfnav.sim")
 IDLE_PERIOD_S = 0.1  # lockstep, before the first plan: republish t = 0 this often [s wall]
 LAG_S = 0.25  # behind the wall clock by more than this [s wall]: cannot keep up
 LOCKSTEP_TIMEOUT_S = 2.0
+HOLD_MAX_S = 10.0  # lockstep: longest wait for a held service to come back [s wall]; below the
+                   # launcher's 20 s stall rule, so a service that never returns ends nothing by itself
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
@@ -43,6 +51,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--seed", type=int, default=0, metavar="N", help="seed of the lidar noise (default 0)")
     p.add_argument("--lockstep-timeout", type=float, default=LOCKSTEP_TIMEOUT_S, metavar="S",
                    help=f"lockstep: wall seconds a tick waits for its cmd_vel (default {LOCKSTEP_TIMEOUT_S:g})")
+    p.add_argument("--hold-for", default="", metavar="S,...",
+                   help="lockstep: hold time while one of these services (once seen alive) is gone, "
+                        f"up to {HOLD_MAX_S:g} s wall each time (e.g. recorder,controller; default none)")
     p.add_argument("--continue-on-collision", action="store_true",
                    help="lockstep: time goes on after a contact (default: it stops at the control tick "
                         "after the first contact, as it does at the goal)")
@@ -54,13 +65,24 @@ def main(args: argparse.Namespace) -> int:
         raise InputError(f"must be a finite number >= 0, not {args.rate}", field="--rate")
     if not (math.isfinite(args.lockstep_timeout) and args.lockstep_timeout > 0.0):
         raise InputError(f"must be a finite number > 0, not {args.lockstep_timeout}", field="--lockstep-timeout")
+    hold_for = hold_list(args.hold_for)
     scenario = load_scenario(args.scenario)  # bad input fails here, before any session opens
     return run_service("sim", args, lambda node: serve(node, Sim(scenario, args.seed), args.rate,
-                                                       args.lockstep_timeout, not args.continue_on_collision))
+                                                       args.lockstep_timeout, not args.continue_on_collision,
+                                                       hold_for))
+
+
+def hold_list(text: str) -> tuple[str, ...]:
+    names = tuple(n.strip() for n in text.split(",") if n.strip())
+    for n in names:
+        if n not in topics.SERVICES:
+            raise InputError(f"unknown service {n!r} (one of {', '.join(sorted(topics.SERVICES))})",
+                             field="--hold-for")
+    return names
 
 
 def serve(node: Node, sim: Sim, rate: float, lockstep_timeout_s: float = LOCKSTEP_TIMEOUT_S,
-          stop_on_collision: bool = True) -> int:
+          stop_on_collision: bool = True, hold_for: tuple[str, ...] = ()) -> int:
     """Run the sim on `node` until node.stop is set."""
     handler = SimHandler(sim, lockstep=rate == 0.0, dropped_commands=lambda: node.dropped["cmd_vel"])
     pubs = {key: node.publisher(key) for key in topics.publishes("sim")}
@@ -85,7 +107,8 @@ def serve(node: Node, sim: Sim, rate: float, lockstep_timeout_s: float = LOCKSTE
     publish(handler.start())
     log.info("%s: running (%s)", sim.scenario.name, "lockstep" if handler.lockstep else f"rate {rate:g}")
     if handler.lockstep:
-        _lockstep(node, handler, publish, feed, lockstep_timeout_s, stop_on_collision)
+        hold = _Hold(node, hold_for)
+        _lockstep(node, handler, publish, feed, lockstep_timeout_s, stop_on_collision, hold)
     else:
         _paced(node, handler, publish, feed, rate)
     return 0
@@ -102,8 +125,50 @@ def _wait_for_plan(node: Node, handler: SimHandler, publish, feed) -> None:
         feed(node.next_event(max(next_s - now, 1e-4)))
 
 
+class _Hold:
+    """Which --hold-for services are gone (seen alive once, token lost since)."""
+
+    def __init__(self, node: Node, services: tuple[str, ...]):
+        self.wanted = set(services)
+        self.seen: set[str] = set()
+        self.alive: set[str] = set()
+        self.changed = threading.Event()
+        if self.wanted:
+            node.watch_alive(self._on_alive)
+
+    def _on_alive(self, service: str, up: bool) -> None:
+        if service in self.wanted:
+            if up:
+                self.seen.add(service)
+                self.alive.add(service)
+            else:
+                self.alive.discard(service)
+            self.changed.set()
+
+    def gone(self) -> list[str]:
+        return sorted(self.seen - self.alive)
+
+
+def _hold(node: Node, handler: SimHandler, hold: _Hold, publish, feed) -> None:
+    """Time stands while a held service is gone, up to HOLD_MAX_S; events are still taken."""
+    gone = hold.gone()
+    if not gone:
+        return
+    publish([handler.log(f"lockstep: time held at t = {handler.t:.2f} s: {', '.join(gone)} gone", handler.t)])
+    start = time.monotonic()
+    while hold.gone() and not node.stop.is_set():
+        left = start + HOLD_MAX_S - time.monotonic()
+        if left <= 0:
+            publish([handler.log(f"lockstep: {', '.join(hold.gone())} not back after {HOLD_MAX_S:g} s: "
+                                 "time goes on without", handler.t)])
+            hold.seen -= set(hold.gone())
+            return
+        feed(node.next_event(min(left, 0.05)))
+    log.info("lockstep: time goes on at t = %.2f s after %.2f s held", handler.t, time.monotonic() - start)
+
+
 def _lockstep(node: Node, handler: SimHandler, publish, feed, timeout_s: float,
-              stop_on_collision: bool = True) -> None:
+              stop_on_collision: bool = True, hold: _Hold | None = None) -> None:
     at_tick = False  # just past a control tick: the pose is the one its sim/status reported
     while not node.stop.is_set():
         if handler.awaiting is None:
@@ -117,6 +182,8 @@ def _lockstep(node: Node, handler: SimHandler, publish, feed, timeout_s: float,
                 while not node.stop.is_set():
                     feed(node.next_event(0.1))
                 return
+            if at_tick and hold is not None:
+                _hold(node, handler, hold, publish, feed)
             at_tick = False
             publish(handler.step())
             continue

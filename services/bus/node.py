@@ -112,8 +112,19 @@ class Node:
         self._events: "queue.Queue[Event]" = queue.Queue(maxsize=queue_size)
         self._entities: list[Any] = []
         self.session = zenoh.open(self.options.zenoh_config_object(default_mode))
-        self._token = self.session.liveliness().declare_token(alive_key(service, self.namespace)) if token else None
+        self._token = None
         self._closed = False
+        if token:
+            self.declare_alive()
+
+    def declare_alive(self) -> None:
+        """Declare the liveliness token wolfnav/alive/<service> (once; later calls do nothing).
+
+        A node built with token=False calls this once it has declared its subscribers, so that
+        whoever waits on the token (the launcher's readiness, a lockstep sim's --hold-for) knows
+        it is listening, not just connected."""
+        if self._token is None and not self._closed:
+            self._token = self.session.liveliness().declare_token(alive_key(self.service, self.namespace))
 
     def wait_stopped(self, poll_s: float = 0.2) -> None:
         """Block until `stop` is set (SIGINT/SIGTERM or close()).

@@ -76,8 +76,8 @@ def _default_instance(cls, typename: str, t: float):
     return cls(**kw)
 
 
-def _node(service: str) -> Node:
-    return Node(service, BusOptions.from_args(None), strict=False)
+def _node(service: str, token: bool = True) -> Node:
+    return Node(service, BusOptions.from_args(None), strict=False, token=token)
 
 
 def cmd_pub(args) -> dict:
@@ -94,11 +94,14 @@ def cmd_pub(args) -> dict:
 
 
 def cmd_echo(args) -> dict:
-    node = _node("probe-echo")
+    node = _node("probe-echo", token=False)
     node.install_signal_handlers()
     echo = {k: node.raw_publisher(f"echo/{k}") for k in topics.TOPICS}
     for k in topics.TOPICS:
         node.subscribe(k)
+    # alive only once subscribed: a publisher that waits for this token and then matches on some
+    # other subscriber (a test's `**`) would otherwise publish before the echo listens
+    node.declare_alive()
     while not node.stop.is_set():
         ev = node.next_event(0.1)
         if ev is not None:

@@ -45,8 +45,10 @@ def add_service_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def run_service(service: str, args: argparse.Namespace, loop: Callable[[Node], int | None],
-                strict: bool = True, default_mode: str = "peer") -> int:
-    """Open the node, run `loop(node)` (which must return when `node.stop` is set), close."""
+                strict: bool = True, default_mode: str = "peer", token: bool = True) -> int:
+    """Open the node, run `loop(node)` (which must return when `node.stop` is set), close.
+
+    token=False: the loop calls node.declare_alive() itself once it listens (see Node)."""
     setup_logging(service)
     # `kill -USR1 <pid>` prints every thread's Python stack to stderr (the service's log), even
     # when the main thread is stuck and cannot run Python signal handlers: for hangs
@@ -56,7 +58,7 @@ def run_service(service: str, args: argparse.Namespace, loop: Callable[[Node], i
     # service alive may stop it at once, and a SIGTERM before the watcher killed it with -15.
     stop = threading.Event()
     on_stop_signals(lambda signum: stop.set())
-    node = Node(service, options, strict=strict, default_mode=default_mode, stop=stop)
+    node = Node(service, options, strict=strict, default_mode=default_mode, stop=stop, token=token)
     code = 1
     try:
         code = int(loop(node) or 0)

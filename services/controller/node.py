@@ -107,6 +107,7 @@ def serve(node: Node, handler: ControllerHandler, odom_wait_s: float | None = No
     pubs = {key: node.publisher(key) for key in topics.publishes(SERVICE)}
     for key in topics.subscribes(SERVICE):
         node.subscribe(key)
+    node.declare_alive()  # listening now: a lockstep sim holding for the controller may go on
 
     def publish(msgs) -> None:
         for key, msg in msgs:
@@ -157,4 +158,4 @@ def _wait(node: Node, handler: ControllerHandler, done, later: deque, wait_s: fl
 
 def main(args: argparse.Namespace) -> int:
     handler = ControllerHandler(make_controller(args.controller, make_config(args)), lockstep=args.lockstep)
-    return run_service(SERVICE, args, lambda node: serve(node, handler))
+    return run_service(SERVICE, args, lambda node: serve(node, handler), token=False)

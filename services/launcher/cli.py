@@ -94,8 +94,18 @@ def graph_variables(args, scenario, scenario_ref: str, record: Path | None, viz_
         "robot_radius_m": f"{scenario.robot.radius_m:g}",
         "goal_tolerance_m": f"{scenario.robot.goal_tolerance_m:g}",
         "namespace": args.namespace.strip("/"),
-        "sim_flags": ["--continue-on-collision"] if args.continue_on_collision else [],
+        "sim_flags": sim_flags(args, record),
     }
+
+
+def sim_flags(args, record: Path | None) -> list[str]:
+    """The sim's run-wide flags: in lockstep, time holds while the recorder (when recording) or the
+    controller is being restarted, so a restart loses no sim time from the log and the robot does
+    not drive on without its controller."""
+    flags = ["--continue-on-collision"] if args.continue_on_collision else []
+    if args.rate == 0:
+        flags += ["--hold-for", "recorder,controller" if record is not None else "controller"]
+    return flags
 
 
 def _services(nodes: list[NodeSpec], logs_dir: Path, env: dict) -> list[ServiceProcess]:

@@ -70,6 +70,7 @@ def record(node: Node, path: str, flush_s: float, meta: dict[str, str]) -> int:
             inbox.put((key, payload, recv_ns + wall_minus_mono))
 
     node.subscribe_raw("**", on_raw, history=True)
+    node.declare_alive()  # only now: a lockstep sim holding for the recorder may go on
     log.info("recording %s into %s", f"{node.namespace}/**" if node.namespace else "**", path)
     while not node.stop.is_set():
         try:
@@ -108,4 +109,4 @@ def main(args: argparse.Namespace) -> int:
     folder = os.path.dirname(path)
     if folder:
         os.makedirs(folder, exist_ok=True)
-    return run_service("recorder", args, lambda node: record(node, path, args.flush_s, meta))
+    return run_service("recorder", args, lambda node: record(node, path, args.flush_s, meta), token=False)

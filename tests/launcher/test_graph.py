@@ -27,7 +27,8 @@ def argvs(args, record="/r/x.mcap", viz_file=None, graph=None):
 
 def test_default_graph_gives_the_argument_lists_the_launcher_built_in_code():
     # The lists below are what launcher/cli.py's _services wrote before the graph was data
-    # (commit a213d28, and main's --continue-on-collision for the sim since): same argv, same order, so a lockstep run is byte-identical.
+    # (commit a213d28, and main's --continue-on-collision and --hold-for for the sim since): same
+    # argv, same order, so a lockstep run is byte-identical.
     ref, robots, got, nodes = argvs(run_args("paper-s1", "--rate", "0", "--seed", "3", "--planner", "pso",
                                              "--no-path-offset", "--predict-motion"))
     assert [n.name for n in nodes] == ["recorder", "mapserver", "planner", "controller", "sim"]
@@ -39,7 +40,7 @@ def test_default_graph_gives_the_argument_lists_the_launcher_built_in_code():
         "planner": ["planner", "--planner", "pso", "--seed", "3", "--scenario", ref, "--lockstep"],
         "controller": ["controller", "--controller", "idwa", "--scenario", ref, "--lockstep",
                        "--no-path-offset", "--predict-motion"],
-        "sim": ["sim", ref, "--rate", "0", "--seed", "3"],
+        "sim": ["sim", ref, "--rate", "0", "--seed", "3", "--hold-for", "recorder,controller"],
     }
     by = {n.name: n for n in nodes}
     assert by["sim"].start == "after_goal" and by["sim"].restart == "never"

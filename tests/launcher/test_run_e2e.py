@@ -1,5 +1,6 @@
 """End to end: `wolfnav run` spawning every service as a real process, headless, lockstep unless said."""
 import json
+import math
 import os
 import signal
 import subprocess
@@ -13,7 +14,7 @@ from mcap.reader import make_reader
 
 from wolfnav.schemas import codec
 from wolfnav.schemas.messages import to_sec
-from wolfnav.world.scenario import list_scenarios
+from wolfnav.world.scenario import list_scenarios, load_scenario
 from wolfnav import topics
 from tests.procs import REPO, wolfnav_cmd
 
@@ -151,6 +152,7 @@ def kill_mid_run(tmp_path, service, at_s, rate, scenario="paper-s1"):
     s = summary(out)
     assert proc.returncode == 0 and s["reached"] and s["collisions"] == 0, (s, err[-2000:])
     assert s["restarts"] == {service: 1}
+    clock.summary = s
     return clock, log
 
 
@@ -179,6 +181,24 @@ def test_recorder_killed_the_log_is_recoverable(tmp_path):
     assert "recover" in r.stderr.lower()
     rep = json.loads(r.stdout.strip().splitlines()[-1])
     assert rep["path_length_m"] > 0 and rep["recovered"]
+
+
+def test_lockstep_holds_time_while_the_recorder_restarts_so_the_log_ends_at_the_goal(tmp_path):
+    # Before the hold, a lockstep run finished before the restarted recorder subscribed: its part
+    # held one latched goal_pose and no odom, and the recording said nothing of how the run ended.
+    from wolfnav.bench import chaos_logs
+    clock, log = kill_mid_run(tmp_path, "recorder", 3.0, "0")
+    parts = chaos_logs.recording_parts(log)
+    assert len(parts) == 2, parts
+    odom = [codec.decode("nav_msgs/msg/Odometry", d) for t, _, d in read_log(parts[1]) if t == "/odom"]
+    stamps = [to_sec(o.header.stamp) for o in odom]
+    assert stamps and stamps[0] <= 3.5, f"the second part starts at t = {stamps[:1]} s, not where the first stopped"
+    robot = load_scenario("paper-s1").robot
+    end = odom[-1].pose.pose.position
+    assert math.hypot(end.x - robot.goal[0], end.y - robot.goal[1]) <= robot.goal_tolerance_m
+    assert stamps[-1] >= clock.summary["time_s"] - 0.1, (stamps[-1], clock.summary)
+    sim_log = (tmp_path / "run.services" / "sim.log").read_text()
+    assert "time goes on at t =" in sim_log, sim_log[-2000:]
 
 
 def test_garbage_on_every_key_during_a_run(tmp_path):
