@@ -15,12 +15,15 @@ from the seed (`--seed`, run i uses seed + i), or given with `--plan`:
 - `fake_success`: a sim/status claiming goal_reached while the robot is elsewhere (the run's
   verdict must not trust one message).
 
-Per run it reports: the outcome from the run's summary AND from the recording's ground truth (the
-sim's last odom against the goal, the bench's own publications left out), so a run that claims
-success away from the goal is a `wrong_success`; every death of a service and its cause: `kill`
+Per run it reports: the outcome from the run's summary AND from ground truth (the sim's last odom
+against the goal: the latest of the recording's and of what the bench heard live on the bus, the
+bench's own publications left out in both; a recording that misses the end, after a recorder was
+stopped or killed, is flagged with where it ends), so a run that claims success away from the goal
+is a `wrong_success`; every death of a service and its cause: `kill`
 (ours), `input` (it exited by itself with a traceback after an input fault: the finding this bench
 exists for; the traceback's last line is kept), `crash` (a traceback, no input fault before),
-`exit` (no traceback); the launcher's restarts; per kill whether the service came back, the time
+`exit` (no traceback); the launcher's restarts; per kill whether the service came back (or that the run ended less
+than RECOVERY_DUE_S after the kill, before a restart was due: not counted either way), the time
 from the kill to its liveliness token and to the next cmd_vel, and for a recorder the messages in
 the parts before and after and those the bus carried while no recorder was there (`lost`);
 tracebacks that services logged and survived; per stop, the cmd_vel sent in the 0.3 s after
@@ -65,6 +68,8 @@ FLOOD_SIZE = 60  # payloads per flood
 FLOOD_SPACING_S = 0.01
 STATE_TIMEOUT_S = 90.0  # wall seconds for the launcher to write run.json
 POLL_S = 0.05
+RECOVERY_DUE_S = 3.0  # wall seconds from a kill in which the run may end before a restart was due
+                      # (the launcher's first backoff is 0.5 s, a service starts in about 1 s)
 BURST_S = 0.3  # wall seconds after a SIGCONT in which cmd_vel are counted (issue 18, item 7)
 RUN_COLUMNS = ["run", "mode", "outcome", "ground_truth", "faults", "restarts", "deaths", "kills_recovered",
                "recover_s", "lost_msgs", "stop_burst", "wall_s"]
@@ -177,6 +182,7 @@ class Tap:
         self.cmd_vel_mono: list[float] = []
         self.alive_up: dict[str, list[float]] = {}
         self.sim_t = 0.0
+        self.odom: tuple[float, float, float] | None = None  # (x, y, sim t) of the latest odom heard
         self._pubs: dict[str, object] = {}
         self._senders: list[threading.Thread] = []
         self._lock = threading.Lock()
@@ -198,6 +204,19 @@ class Tap:
                 self.sim_t = max(self.sim_t, to_sec(codec.decode("rosgraph_msgs/msg/Clock", payload).clock))
             except codec.DecodeError:
                 pass
+        elif key == "odom":
+            # the sim's pose as heard live, independent of the recorder (which a fault may stop)
+            from wolfnav.schemas import codec
+            from wolfnav.schemas.messages import odom_state, to_sec
+
+            try:
+                odom = codec.decode("nav_msgs/msg/Odometry", payload)
+            except codec.DecodeError:
+                return
+            t = to_sec(odom.header.stamp)
+            if self.odom is None or t >= self.odom[2]:
+                x, y, *_ = odom_state(odom)
+                self.odom = (x, y, t)
 
     def _on_alive(self, service: str, up: bool) -> None:
         if up:
@@ -338,7 +357,7 @@ def run_chaos(ctx: RunContext, timeout_s: float, wall_limit_s: float) -> dict:
         _LIVE.pop(launcher.pid, None)
         if tap is not None:
             obs["tap"] = {"sample_wall_ns": tap.sample_wall_ns, "cmd_vel_mono": tap.cmd_vel_mono,
-                          "alive_up": tap.alive_up, "sent": tap.sent, "sim_t": tap.sim_t}
+                          "alive_up": tap.alive_up, "sent": tap.sent, "sim_t": tap.sim_t, "odom": tap.odom}
             tap.close()
     obs["wall_s"] = time.monotonic() - t0
     obs["exit_code"] = launcher.returncode
@@ -524,19 +543,24 @@ def assess(ctx: RunContext, obs: dict, goal: tuple[float, float], tolerance_m: f
             survived[log.stem] = {"count": len(lines), "last": sorted(set(lines))[:3]}
     report["survived_tracebacks"] = survived
 
-    report["kills"] = [_kill_report(ctx, k, obs, tap) for k in obs["kills"]]
+    ends = [i.ended_mono for i in obs["incarnations"] if i.service == "sim" and i.ended_mono is not None]
+    run_end = min(ends) if ends else math.inf  # the sim is never restarted: it ends with the run
+    report["kills"] = [_kill_report(ctx, k, obs, tap, run_end) for k in obs["kills"]]
     report["stops"] = [_stop_report(st, tap, ctx.rate > 0) for st in obs["stopped"]]
-    report["ground_truth"] = _ground_truth(ctx, tap["sent"], goal, tolerance_m)
+    report["ground_truth"] = _ground_truth(ctx, tap["sent"], goal, tolerance_m, tap.get("odom"))
     gt = report["ground_truth"]
     report["wrong_success"] = report["reached"] and not gt.get("within", False)
     return report
 
 
-def _kill_report(ctx: RunContext, kill: dict, obs: dict, tap: dict) -> dict:
+def _kill_report(ctx: RunContext, kill: dict, obs: dict, tap: dict, run_end_mono: float) -> dict:
+    """recovered: True (its token came back), False, or None when the run ended less than
+    RECOVERY_DUE_S after the kill (the launcher stopped everyone before a restart was due)."""
     t = kill["mono"]
     ups = [u for u in tap["alive_up"].get(kill["service"], []) if u > t]
     cmds = [c for c in tap["cmd_vel_mono"] if c > t]
-    out = {"service": kill["service"], "sim_s": kill["sim_s"], "recovered": bool(ups),
+    recovered = True if ups else (None if run_end_mono - t < RECOVERY_DUE_S else False)
+    out = {"service": kill["service"], "sim_s": kill["sim_s"], "recovered": recovered,
            "recover_s": round(ups[0] - t, 3) if ups else None,
            "next_cmd_vel_s": round(cmds[0] - t, 3) if cmds else None}
     if kill["service"] == "recorder":
@@ -572,15 +596,24 @@ def _recorder_loss(ctx: RunContext, kill: dict, obs: dict, tap: dict) -> dict:
             "gap_s": round((hi - lo) / 1e9, 3) if before and after else None}
 
 
-def _ground_truth(ctx: RunContext, sent: set[bytes], goal, tolerance_m: float) -> dict:
+def _ground_truth(ctx: RunContext, sent: set[bytes], goal, tolerance_m: float,
+                  heard: tuple[float, float, float] | None = None) -> dict:
+    """The robot's final pose: the latest of the sim's odom in the recording and as the bench heard
+    it live (`heard`, its own publications left out in both). A recording whose last odom is older
+    than the one heard is incomplete (a stopped or killed recorder missed the end): it is reported
+    as such (`log_ends_s`), and the pose heard live is the truth."""
     logs = [chaos_logs.read_part(p) for p in chaos_logs.recording_parts(ctx.record)]
-    pose = chaos_logs.final_pose(logs, sent)
-    if pose is None:
+    recorded = chaos_logs.final_pose(logs, sent)
+    poses = [p for p in (recorded, heard) if p is not None]
+    if not poses:
         return {"known": False}
-    x, y, t = pose
+    x, y, t = max(poses, key=lambda p: p[2])
     d = math.hypot(goal[0] - x, goal[1] - y)
-    return {"known": True, "x": round(x, 3), "y": round(y, 3), "sim_s": round(t, 3), "distance_m": round(d, 3),
-            "within": d <= tolerance_m + 1e-9, "parts": len([lg for lg in logs if lg is not None])}
+    out = {"known": True, "x": round(x, 3), "y": round(y, 3), "sim_s": round(t, 3), "distance_m": round(d, 3),
+           "within": d <= tolerance_m + 1e-9, "parts": len([lg for lg in logs if lg is not None])}
+    if recorded is None or recorded[2] < t - 1e-9:
+        out["log_ends_s"] = round(recorded[2], 3) if recorded is not None else None
+    return out
 
 
 def findings(report: dict) -> list[str]:
@@ -594,7 +627,7 @@ def findings(report: dict) -> list[str]:
         elif d["cause"] == "exit":
             out.append(f"run {i}: {d['service']} exited by itself with status {d['status']} (no traceback)")
     for k in report["kills"]:
-        if not k["recovered"]:
+        if k["recovered"] is False:
             out.append(f"run {i}: killed {k['service']} at {k['sim_s']} s never came back")
     sent = [f"{f['kind']}{':' + f['target'] if f['target'] else ''}@{f['injected_sim_s']:g}"
             for f in report.get("faults", []) if f["injected_sim_s"] is not None]
@@ -616,17 +649,25 @@ def findings(report: dict) -> list[str]:
 def table_row(r: dict) -> dict:
     gt = r["ground_truth"]
     kills = r["kills"]
+    truth = "?"
+    if gt.get("known"):
+        truth = f"{gt['distance_m']:.2f} m" + (" ok" if gt["within"] else "")
+        if "log_ends_s" in gt:  # the recording missed the end: the truth is the pose heard live
+            ends = gt["log_ends_s"]
+            truth += " (log: no odom)" if ends is None else f" (log ends {ends:g} s)"
     lost = [str(k["data"]["lost"]) for k in kills if "data" in k]
     return {
         "run": r["run"], "mode": "lockstep" if r["rate"] == 0 else f"rate {r['rate']:g}",
         "outcome": "HUNG" if r.get("hung") else "reached" if r["reached"] else (
             r.get("error") or r["reason"] or "failed").splitlines()[0][:48],
-        "ground_truth": (f"{gt['distance_m']:.2f} m" + (" ok" if gt["within"] else "")) if gt.get("known") else "?",
+        "ground_truth": truth,
         "faults": " ".join(f["kind"] + (":" + f["target"] if f["target"] else "") + f"@{f['at_s']:g}"
                            + ("" if f["injected_sim_s"] is not None else "(not sent)") for f in r["faults"]),
         "restarts": " ".join(f"{s} {n}" for s, n in r["restarts"].items()) or "-",
         "deaths": " ".join(f"{d['service']}:{d['cause']}" for d in r["deaths"]) or "-",
-        "kills_recovered": f"{sum(k['recovered'] for k in kills)}/{len(kills)}" if kills else "-",
+        "kills_recovered": (f"{sum(k['recovered'] is True for k in kills)}/{sum(k['recovered'] is not None for k in kills)}"
+                            + (f" ({sum(k['recovered'] is None for k in kills)} at the end)"
+                               if any(k["recovered"] is None for k in kills) else "")) if kills else "-",
         "recover_s": " ".join(f"{k['recover_s']:.2f}" for k in kills if k["recover_s"] is not None) or "-",
         "lost_msgs": " ".join(lost) or "-",
         "stop_burst": " ".join(f"{st['service']} {st['cmd_vel_in_burst']}" for st in r["stops"]
@@ -646,7 +687,9 @@ def totals(reports: list[dict]) -> dict:
         "wrong_successes": sum(r["wrong_success"] for r in reports),
         "died_from_input": sum(d["cause"] == "input" for d in deaths),
         "crashed": sum(d["cause"] == "crash" for d in deaths),
-        "kills": len(kills), "kills_recovered": sum(k["recovered"] for k in kills),
+        "kills": len(kills), "kills_recovered": sum(k["recovered"] is True for k in kills),
+        "kills_at_the_end": sum(k["recovered"] is None for k in kills),
+        "recordings_incomplete": sum("log_ends_s" in r["ground_truth"] for r in reports),
         "recover_s_mean": float(np.mean(rec)) if rec else None, "recover_s_max": max(rec) if rec else None,
         "recorder_lost_msgs": [k["data"]["lost"] for k in kills if "data" in k],
         "restarts": sum(sum(r["restarts"].values()) for r in reports),
@@ -696,7 +739,7 @@ def main(args: argparse.Namespace) -> int:
         print_table([table_row(r) for r in reports], RUN_COLUMNS, title=(
             f"chaos on {args.scenario}: {args.runs} run(s), rates {args.rate}, seed {args.seed}, "
             f"{'plan ' + args.plan if fixed is not None else f'{args.per_run} fault(s) per run from {args.faults}'}, "
-            f"wall {wall_s:.0f} s. ground_truth: the recorded robot's distance to the goal"))
+            f"wall {wall_s:.0f} s. ground_truth: the robot's final distance to the goal (sim odom, recorded or heard live)"))
         print()
         print("totals: " + ", ".join(f"{k} {v if not isinstance(v, float) else round(v, 3)}" for k, v in tot.items()))
         print("findings:" if every else "findings: none (no death from input, every kill recovered, no wrong success)")

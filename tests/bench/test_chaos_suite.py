@@ -105,6 +105,18 @@ def test_findings_name_the_service_the_fault_and_the_traceback():
     (line,) = chaos.findings(wrong)
     assert "WRONG SUCCESS" in line and "13.67 m" in line
     assert chaos.findings(_report(reached=True)) == []
+    # a kill the run ended before a restart was due is neither recovered nor a finding
+    assert chaos.findings(_report(kills=[{"service": "planner", "sim_s": 9.9, "recovered": None}])) == []
+
+
+def test_a_kill_just_before_the_run_ends_is_not_counted_unrecovered(tmp_path):
+    ctx = chaos.RunContext(0, 0.0, 0, "paper-s1", tmp_path, [])
+    tap = {"alive_up": {}, "cmd_vel_mono": []}
+    kill = {"service": "planner", "sim_s": 9.0, "mono": 100.0, "pid": 1}
+    assert chaos._kill_report(ctx, kill, {}, tap, run_end_mono=100.0 + chaos.RECOVERY_DUE_S - 0.5)["recovered"] is None
+    assert chaos._kill_report(ctx, kill, {}, tap, run_end_mono=100.0 + chaos.RECOVERY_DUE_S + 0.5)["recovered"] is False
+    tap["alive_up"]["planner"] = [101.2]
+    assert chaos._kill_report(ctx, kill, {}, tap, run_end_mono=101.5)["recovered"] is True
 
 
 def test_ground_truth_leaves_the_bench_s_own_odom_out():
@@ -120,6 +132,32 @@ def test_ground_truth_leaves_the_bench_s_own_odom_out():
     assert chaos_logs.final_pose([log], exclude=set()) == (10.0, 10.0, 9.0)
     assert chaos_logs.final_pose([log], exclude={spoof.data}) == (3.0, 4.0, 5.0)
     assert chaos_logs.final_pose([None], exclude=set()) is None
+
+
+def test_a_recording_that_misses_the_end_is_flagged_and_the_pose_heard_live_is_the_truth(tmp_path, monkeypatch):
+    # chaos runs 16-48 of the first study: a stopped or killed recorder missed the end of a lockstep
+    # run; judged from the recording alone, a run that reached the goal looked like a wrong success
+    from wolfnav.logs.reader import Log, Message
+    from wolfnav.schemas import messages as m
+
+    ctx = chaos.RunContext(0, 0.0, 0, "paper-s1", tmp_path, [])
+    data = chaos_payloads.encode("odom", m.odometry(4.0, 3.0, 4.0, 0, 0, 0))
+    log = Log(str(ctx.record), [Message("odom", "nav_msgs/msg/Odometry", data, 4_000_000_000, 4_000_000_000)])
+    monkeypatch.setattr(chaos_logs, "read_part", lambda p: log if p == ctx.record else None)
+    ctx.record.write_bytes(b"")
+    goal = (13.0, 13.0)
+    gt = chaos._ground_truth(ctx, set(), goal, 0.25, heard=(12.9, 13.0, 14.2))
+    assert gt["within"] and gt["sim_s"] == 14.2 and gt["log_ends_s"] == 4.0
+    assert "log ends 4 s" in chaos.table_row(_row(gt))["ground_truth"]
+    gt = chaos._ground_truth(ctx, set(), goal, 0.25, heard=(3.0, 4.0, 4.0))  # the log saw the end
+    assert not gt["within"] and "log_ends_s" not in gt
+    gt = chaos._ground_truth(ctx, set(), goal, 0.25, heard=None)
+    assert gt["distance_m"] > 10 and "log_ends_s" not in gt
+
+
+def _row(gt):
+    return {"run": 0, "rate": 0.0, "reached": True, "reason": "", "ground_truth": gt, "faults": [], "restarts": {},
+            "deaths": [], "kills": [], "stops": [], "wall_s": 1.0}
 
 
 def test_plans_are_seeded_and_parsed():
