@@ -7,20 +7,23 @@ way), and (2) a signal the kernel hands to one of zenoh's threads waits until th
 next executes bytecode. Here the C-level handler writes the signal number to a pipe
 (`signal.set_wakeup_fd`, no lock, no GIL needed) and a daemon thread reading the pipe calls
 `on_stop`, whatever the main thread is doing.
+
+The Python-level handler is a second path to the same callback, for a stop byte that never
+reaches the pipe (seen once under load: a recorder ignored SIGINT for 10 s, its watcher waiting
+in os.read and its main thread looping normally; the cause was not found). It runs in the main
+thread between bytecodes, so it must not take a lock there: it starts a raw thread
+(_thread.start_new_thread takes no Python-level lock) that calls `on_stop`. `on_stop` may thus
+run twice for one signal; it must be idempotent (setting an Event is).
 """
 from __future__ import annotations
 
+import _thread
 import os
 import signal
 import threading
 from typing import Callable
 
 STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM)
-
-
-def _ignore(signum, frame) -> None:
-    """Python-level handler: its only job is to keep the default action (exit) away; the pipe
-    carries the signal to the watcher."""
 
 
 def on_stop_signals(on_stop: Callable[[int], None]) -> None:
@@ -37,7 +40,11 @@ def on_stop_signals(on_stop: Callable[[int], None]) -> None:
                 if signum in STOP_SIGNALS:
                     on_stop(signum)
 
+    def in_main_thread(signum, frame) -> None:
+        """Keeps the default action (exit) away, and calls on_stop from a raw thread (see above)."""
+        _thread.start_new_thread(on_stop, (signum,))
+
     threading.Thread(target=watch, name="stop-signals", daemon=True).start()
     signal.set_wakeup_fd(write_fd, warn_on_full_buffer=False)
     for signum in STOP_SIGNALS:
-        signal.signal(signum, _ignore)
+        signal.signal(signum, in_main_thread)

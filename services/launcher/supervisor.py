@@ -1,4 +1,4 @@
-"""Service processes: each its own OS process group, stopped with SIGINT then SIGKILL, restarted
+"""Service processes: each its own OS process group, stopped with SIGINT, then SIGTERM, then SIGKILL, restarted
 with back-off and a bounded number of tries when it dies during a run."""
 from __future__ import annotations
 
@@ -106,16 +106,21 @@ class ServiceProcess:
             return ""
 
 
-def stop_all(services: list[ServiceProcess], timeout_s: float = 10.0) -> None:
-    """SIGINT everyone at once, then SIGKILL whoever is still there after timeout_s."""
+def stop_all(services: list[ServiceProcess], timeout_s: float = 10.0, term_s: float = 3.0) -> None:
+    """SIGINT everyone at once; whoever is still there after timeout_s logs its thread stacks and
+    gets SIGTERM (the other stop signal: a recorder still finishes its file), then after term_s
+    SIGKILL."""
     for s in services:
         s.signal(signal.SIGINT)
     deadline = time.monotonic() + timeout_s
     for s in services:
         if not s.wait(max(0.0, deadline - time.monotonic())):
-            log.warning("%s did not stop within %.0f s: its thread stacks go to %s, then SIGKILL",
+            log.warning("%s did not stop within %.0f s of SIGINT: its thread stacks go to %s, then SIGTERM",
                         s.name, timeout_s, s.log_path)
             if s.running:
                 ask_for_stacks(s.proc)
-            s.signal(signal.SIGKILL)
-            s.wait(5.0)
+            s.signal(signal.SIGTERM)
+            if not s.wait(term_s):
+                log.warning("%s did not stop on SIGTERM either: SIGKILL", s.name)
+                s.signal(signal.SIGKILL)
+                s.wait(5.0)

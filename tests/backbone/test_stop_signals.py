@@ -36,6 +36,26 @@ def test_sigint_sets_stop_while_the_main_thread_holds_the_event_lock():
     assert out.strip() == "stopped"
 
 
+LOST_BYTE = textwrap.dedent("""
+    import os, signal, threading, time
+    from wolfnav.bus.stopsignal import on_stop_signals
+    stop = threading.Event()
+    on_stop_signals(lambda signum: stop.set())
+    signal.set_wakeup_fd(-1)           # the byte no longer reaches the watcher's pipe
+    os.kill(os.getpid(), signal.SIGINT)
+    deadline = time.monotonic() + 5
+    while not stop.is_set() and time.monotonic() < deadline:
+        time.sleep(0.01)               # bytecodes run: the Python-level handler gets its turn
+    print("stopped" if stop.is_set() else "not stopped", flush=True)
+""")
+
+
+def test_sigint_stops_even_when_the_wakeup_byte_is_lost():
+    # seen once under load: a recorder's watcher waited in os.read while SIGINT went unheeded
+    out = subprocess.run([sys.executable, "-c", LOST_BYTE], capture_output=True, text=True, timeout=30)
+    assert out.stdout.strip() == "stopped", out.stderr
+
+
 def test_router_stops_on_sigint_while_busy_loops_compete(router):
     """The end-to-end form: routers stopped right after start, with two busy loops on the cores."""
     import os
