@@ -30,7 +30,7 @@ from wolfnav.bus.service import setup_logging
 from wolfnav.controller.node import add_variant_arguments, variant_flags
 from wolfnav.errors import InputError
 from wolfnav.launcher.graph import NodeSpec, RobotSpec, load_graph, resolve_graph
-from wolfnav.launcher.monitor import RunMonitor
+from wolfnav.launcher.monitor import STALL_WALL_S, RunMonitor
 from wolfnav.launcher.supervisor import ServiceProcess, stop_all
 from wolfnav.netutil import free_port
 
@@ -51,6 +51,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--rate", type=float, default=1.0,
                    help="sim speed against the wall clock: 1 real time (default), 0 lockstep (deterministic)")
     p.add_argument("--timeout", type=float, default=120.0, metavar="S", help="sim seconds before giving up (default 120)")
+    p.add_argument("--stall-s", type=float, default=STALL_WALL_S, metavar="S",
+                   help="end the run as stalled when sim time makes no progress (or lockstep ticks go "
+                        f"unanswered) for S wall seconds (default {STALL_WALL_S:g})")
     p.add_argument("--record", metavar="PATH", help="MCAP path (default logs/<scenario>-<UTC time>.mcap)")
     p.add_argument("--no-record", action="store_true", help="do not record")
     p.add_argument("--viz", action="store_true", help="start the Rerun viz service too")
@@ -75,6 +78,8 @@ def _validate(args) -> None:
         raise InputError(f"must be a finite number >= 0, not {args.rate}", field="--rate")
     if not (args.timeout > 0 and math.isfinite(args.timeout)):
         raise InputError(f"must be a positive number of sim seconds, not {args.timeout}", field="--timeout")
+    if not (args.stall_s > 0 and math.isfinite(args.stall_s)):
+        raise InputError(f"must be a positive number of wall seconds, not {args.stall_s}", field="--stall-s")
     if args.record and args.no_record:
         raise InputError("--record and --no-record exclude each other", field="--record")
 
@@ -231,7 +236,8 @@ def main(args: argparse.Namespace) -> int:
     for i, r in enumerate(robot_specs):
         sc = scenario if r.scenario == scenario_ref else load_scenario(r.scenario)
         robots.append(_Robot(r, sc, RunMonitor(goal=sc.robot.goal, goal_tolerance_m=sc.robot.goal_tolerance_m,
-                                               timeout_s=args.timeout, stop_on_collision=not args.continue_on_collision),
+                                               timeout_s=args.timeout, stop_on_collision=not args.continue_on_collision,
+                                               stall_wall_s=args.stall_s),
                              bus(r.namespace)))
     for s in nodes:
         bus(s.namespace)

@@ -108,7 +108,7 @@ def test_goal_the_planner_cannot_serve_lets_lockstep_time_run_without_misses(loc
 
 
 def test_controller_stopped_in_lockstep_ends_the_run_as_stalled(lockstep_run):
-    proc, state, watch = lockstep_run("--timeout", "600")
+    proc, state, watch = lockstep_run("--timeout", "600", "--stall-s", "5")  # the rule, not its default
     assert watch.wait_until(1.0, 120), f"the run did not start (t = {watch.t})"
     ctrl = state["pids"]["controller"]
     os.kill(ctrl, signal.SIGSTOP)
