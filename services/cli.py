@@ -21,6 +21,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "view": ("wolfnav.viz.view_cli", "convert a recording to a Rerun recording, or open the viewer"),
     "bench": ("wolfnav.bench.cli", "reproduction and performance suites"),
     "goal": ("wolfnav.launcher.goal", "publish a goal_pose (from a scenario or --x/--y) and hold it for late joiners"),
+    "params": ("wolfnav.params_cli", "print every service's parameters with units and sources (`dump [SERVICE]`)"),
     "scenarios": ("wolfnav.bench.scenarios_cli", "list packaged scenarios; `generate` makes new worlds"),
     "sim": ("wolfnav.sim2d.node", "service: the pymunk world, robot base and lidar"),
     "mapserver": ("wolfnav.mapserver.node", "service: publishes the static map"),

@@ -20,7 +20,7 @@ import pytest
 from tests.procs import REPO
 
 NEUTRAL = ("wolfnav.errors", "wolfnav.topics", "wolfnav.mapgrid", "wolfnav.costmap", "wolfnav.replan", "wolfnav.schemas",
-           "wolfnav.world")
+           "wolfnav.world", "wolfnav.params")
 BUS = ("wolfnav.bus",)
 TOOLS_ONLY = ("pymunk", "rerun", "matplotlib")  # the simulator's physics, the viewer, the figures
 
@@ -80,7 +80,7 @@ def test_the_simulator_uses_only_the_bus_and_the_neutral_models(module):
 @pytest.mark.parametrize("module", _package_modules("services/world", "wolfnav.world"))
 def test_the_world_model_stands_alone(module):
     loaded = _modules_after_import(module)
-    leaks = [m for m in loaded if m.startswith("wolfnav.") and not _within(m, ("wolfnav.world", "wolfnav.errors"))]
+    leaks = [m for m in loaded if m.startswith("wolfnav.") and not _within(m, ("wolfnav.world", "wolfnav.errors", "wolfnav.params"))]
     assert not leaks, f"{module} imports {leaks}"
     assert not [m for m in loaded if _within(m, TOOLS_ONLY)]
 
@@ -97,7 +97,7 @@ def test_no_module_of_robot_code_names_the_other_or_the_simulator(folder, forbid
 
 @pytest.mark.parametrize("folder,allowed", [
     ("sim2d", ("wolfnav.sim2d", *NEUTRAL, *BUS)),
-    ("services/world", ("wolfnav.world", "wolfnav.errors")),
+    ("services/world", ("wolfnav.world", "wolfnav.errors", "wolfnav.params")),
 ])
 def test_no_module_of_a_lower_layer_names_a_higher_one(folder, allowed):
     for path in sorted((REPO / folder).glob("*.py")):

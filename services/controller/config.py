@@ -6,76 +6,81 @@ every other value is ours and the README says why.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field, fields
+from dataclasses import dataclass, fields
 
 from wolfnav.errors import InputError
+from wolfnav.params import param
 from wolfnav.controller.tracking import TrackerConfig
 from wolfnav.world.robot import RobotLimits
 
 
+# Fields a parameters file's `controller` section leaves out: the `robot` section fills them.
+PARAMS_SKIP = ("limits", "robot_radius_m", "goal_tolerance_m")
+
+
 @dataclass(frozen=True)
 class ControllerConfig:
-    limits: RobotLimits = field(default_factory=RobotLimits)  # Table 4, braking ours (wolfnav.world.robot)
-    robot_radius_m: float = 0.2
-    safety_margin_m: float = 0.05  # R_c = radius + this in (26) (dense gaps); covers the distance-field error
-    contact_margin_m: float = 0.1  # a rollout pose nearer than this (and nearer than now) is a contact
-    contact_slack_m: float = 0.03  # inside the contact margin, a pose may be this much nearer than now (not below safety_margin_m)
-    contact_time_s: float = 2.0  # a pair is admissible only with no contact within this time (and (24))
+    limits: RobotLimits = param(RobotLimits(), "Table 4, braking ours (wolfnav.world.robot)")
+    robot_radius_m: float = param(0.2, "the disc footprint (the robot description's radius_m)")
+    safety_margin_m: float = param(0.05, "R_c = radius + this in (26) (dense gaps); covers the distance-field error")
+    contact_margin_m: float = param(0.1, "a rollout pose nearer than this (and nearer than now) is a contact")
+    contact_slack_m: float = param(0.03, "inside the contact margin, a pose may be this much nearer than now (not below safety_margin_m)")
+    contact_time_s: float = param(2.0, "a pair is admissible only with no contact within this time (and (24))")
 
     # sampling and rollouts (Sec. 4)
-    control_period_s: float = 0.1  # Δt of (21) and (23), Table 4
-    horizon_s: float = 3.0  # constant (v, ω) rollout length: 30 steps of Δt
-    v_samples: int = 20
-    w_samples: int = 21  # odd, so that ω = 0 sits in a centred window
-    grid_resolution_m: float = 0.05  # local distance field cell
+    control_period_s: float = param(0.1, "Δt of (21) and (23), Table 4")
+    horizon_s: float = param(3.0, "constant (v, ω) rollout length: 30 steps of Δt")
+    v_samples: int = param(20, "speeds sampled across the dynamic window (22)")
+    w_samples: int = param(21, "odd, so that ω = 0 sits in a centred window")
+    grid_resolution_m: float = param(0.05, "local distance field cell")
 
     # critic weights (25), (33); every term is normalised over the candidates first
-    heading_weight: float = 1.0  # α, Head
-    clearance_weight: float = 0.8  # β, Obs
-    speed_weight: float = 0.6  # γ, Vel (dwa); ξmax for idwa
-    path_weight: float = 0.8  # φ, Mis
-    clearance_cap_m: float = 1.0  # Obs: clearance beyond this is as good as this (and not computed)
+    heading_weight: float = param(1.0, "α of (25) and (33), Head")
+    clearance_weight: float = param(0.8, "β of (25) and (33), Obs")
+    speed_weight: float = param(0.6, "γ of (25), Vel (dwa); ξmax of (29) for idwa")
+    path_weight: float = param(0.8, "φ of (33), Mis")
+    clearance_cap_m: float = param(1.0, "Obs: clearance beyond this is as good as this (and not computed)")
 
     # adaptive speed weight (26)-(29)
-    xi_min: float = 0.15  # ξ in a dense area right at the robot
-    dense_gap_factor: float = 2.0  # a gap is dense when D_ab <= factor * 2 * R_c (paper: factor 1)
-    cluster_join_m: float = 0.12  # adjacent returns closer than this belong to one obstacle
-    dense_sector_rad: float = math.pi / 2  # half-angle of the sector ahead that (27) looks at
-    safety_gamma: float = 0.4  # γ of (28): Ds = γ · vmax² / (2 · va)
+    xi_min: float = param(0.15, "ξ in a dense area right at the robot")
+    dense_gap_factor: float = param(2.0, "a gap is dense when D_ab <= factor * 2 * R_c (paper: factor 1)")
+    cluster_join_m: float = param(0.12, "adjacent returns closer than this belong to one obstacle")
+    dense_sector_rad: float = param(math.pi / 2, "half-angle of the sector ahead that (27) looks at")
+    safety_gamma: float = param(0.4, "γ of (28): Ds = γ · vmax² / (2 · va)")
 
     # offset term (30)-(32)
-    path_resample_m: float = 0.05
+    path_resample_m: float = param(0.05, "spacing the global path is resampled to for Mis (30)")
 
     # fusion (Sec. 6) and goal checking
-    local_goal_radius_m: float = 0.5  # switch to the next key node inside this radius
-    pass_radius_m: float = 1.5  # ... or when past the node and this close to it
-    goal_tolerance_m: float = 0.25  # scenario's goal_tolerance
-    goal_reach_fraction: float = 0.5  # a rollout within this fraction of the tolerance has reached the goal
-    goal_approach_radius_m: float = 1.5  # within this of the goal: aim at it, and the turning cap applies
+    local_goal_radius_m: float = param(0.5, "switch to the next key node inside this radius")
+    pass_radius_m: float = param(1.5, "... or when past the node and this close to it")
+    goal_tolerance_m: float = param(0.25, "the robot description's goal_tolerance_m")
+    goal_reach_fraction: float = param(0.5, "a rollout within this fraction of the tolerance has reached the goal")
+    goal_approach_radius_m: float = param(1.5, "within this of the goal: aim at it, and the turning cap applies")
 
     # input freshness
-    stale_after_s: float = 0.5
+    stale_after_s: float = param(0.5, "odometry further than this off the scan: stale_input")
 
     # stuck handling (recovery.py)
-    stuck_window_s: float = 5.0
-    stuck_progress_m: float = 0.1
-    recovery_turn_rad: float = math.pi / 2
-    recovery_timeout_s: float = 8.0
-    max_recoveries: int = 3
+    stuck_window_s: float = param(5.0, "no progress over this long: recovering")
+    stuck_progress_m: float = param(0.1, "... progress being less than this")
+    recovery_turn_rad: float = param(math.pi / 2, "a recovery turns in place at most this far")
+    recovery_timeout_s: float = param(8.0, "a recovery gives up after this long")
+    max_recoveries: int = param(3, "recoveries without progress before stuck")
 
     # ablation switches (idwa only)
-    adaptive_speed: bool = True  # ξ of (29); off: fixed speed_weight
-    path_offset: bool = True  # Mis of (30)-(32); off: φ = 0
+    adaptive_speed: bool = param(True, "ξ of (29); off: fixed speed_weight")
+    path_offset: bool = param(True, "Mis of (30)-(32); off: φ = 0")
 
     # moving obstacles (ours, beyond the paper; tracking.py): track lidar clusters and predict them
     # along the rollouts at constant velocity. None: on for idwa, off for dwa (the Sec. 4 baseline).
-    predict_motion: bool | None = None
-    stop_wait_s: float = 1.0  # a braking path must stay clear of the predicted tracks this long after the halt
-    prediction_growth_mps: float = 0.1  # a predicted disc's radius grows this much per second ahead
-    stop_hypothesis: bool = True  # the braking check also holds every moving track still where it is now ...
-    stop_hypothesis_above_mps: float = 0.8  # ... while the robot is faster than this
-    pass_margin_m: float = 0.3  # every braking path run into: go on through if held on it keeps this much further off
-    tracking: TrackerConfig = field(default_factory=TrackerConfig)
+    predict_motion: bool | None = param(None, "null: on for idwa, off for dwa")
+    stop_wait_s: float = param(1.0, "a braking path must stay clear of the predicted tracks this long after the halt")
+    prediction_growth_mps: float = param(0.1, "a predicted disc's radius grows this much per second ahead")
+    stop_hypothesis: bool = param(True, "the braking check also holds every moving track still where it is now ...")
+    stop_hypothesis_above_mps: float = param(0.8, "... while the robot is faster than this")
+    pass_margin_m: float = param(0.3, "every braking path run into: go on through if held on it keeps this much further off")
+    tracking: TrackerConfig = param(TrackerConfig(), "the lidar tracker of moving obstacles (ours, tracking.py)")
 
     def __post_init__(self):
         for f in fields(self):

@@ -24,33 +24,34 @@ import numpy as np
 
 from wolfnav.controller.density import Returns
 from wolfnav.errors import InputError
+from wolfnav.params import param
 
 
 @dataclass(frozen=True)
 class TrackerConfig:
-    join_m: float = 0.15  # neighbouring returns closer than this (or than join_beams spacings) are one cluster
-    join_beams: float = 2.5  # ... in beam spacings at their range (r·Δθ), for sparse far returns
-    min_points: int = 3  # fewer returns: noise, not tracked
-    max_width_m: float = 1.5  # wider clusters (walls, large obstacles) stay static
-    center_push: float = 0.7  # center = centroid + this · half-width away from the sensor
-    gate_m: float = 0.35  # a cluster further than this from a track's predicted center is not that track
-    width_jump_m: float = 0.3  # a width change beyond this is another object (or a merge): new track
-    history: int = 15  # centers kept per track for the velocity fit (1.5 s at 10 Hz)
-    min_scans: int = 5  # scans in the fit before a track may be called moving
-    min_speed_mps: float = 0.15  # slower tracks are static
-    max_speed_mps: float = 2.0  # faster: an association error, not an obstacle
-    max_residual_m: float = 0.05  # RMS off the fitted constant-velocity line, above: not consistent
-    max_width_spread_m: float = 0.3  # width range over the history, above: the visible side is changing
-    confirm_scans: int = 3  # consecutive consistent fits before moving; as many slow ones to drop it
-    coast_scans: int = 10  # inconsistent fits a moving track keeps its last velocity through
-    free_lag_s: float = 0.5  # the scan this long ago says which space was free
-    free_margin_m: float = 0.1  # a return this much short of that scan's beam takes space seen free
-    free_points: int = 2  # ... at least this many inner returns of a cluster
-    free_fraction: float = 0.1  # ... and this share of them
-    free_scans: int = 2  # of the last min_scans scans, before a track may be called moving
-    occlusion_m: float = 0.1  # a neighbouring beam this much nearer hides part of a cluster
-    lost_after_s: float = 0.5  # a track unseen this long is forgotten
-    radius_pad_m: float = 0.05  # added to the predicted disc's radius (centre and velocity error)
+    join_m: float = param(0.15, "neighbouring returns closer than this (or than join_beams spacings) are one cluster")
+    join_beams: float = param(2.5, "... in beam spacings at their range (r·Δθ), for sparse far returns")
+    min_points: int = param(3, "fewer returns: noise, not tracked")
+    max_width_m: float = param(1.5, "wider clusters (walls, large obstacles) stay static")
+    center_push: float = param(0.7, "center = centroid + this · half-width away from the sensor")
+    gate_m: float = param(0.35, "a cluster further than this from a track's predicted center is not that track")
+    width_jump_m: float = param(0.3, "a width change beyond this is another object (or a merge): new track")
+    history: int = param(15, "centers kept per track for the velocity fit (1.5 s at 10 Hz)")
+    min_scans: int = param(5, "scans in the fit before a track may be called moving")
+    min_speed_mps: float = param(0.15, "slower tracks are static")
+    max_speed_mps: float = param(2.0, "faster: an association error, not an obstacle")
+    max_residual_m: float = param(0.05, "RMS off the fitted constant-velocity line, above: not consistent")
+    max_width_spread_m: float = param(0.3, "width range over the history, above: the visible side is changing")
+    confirm_scans: int = param(3, "consecutive consistent fits before moving; as many slow ones to drop it")
+    coast_scans: int = param(10, "inconsistent fits a moving track keeps its last velocity through")
+    free_lag_s: float = param(0.5, "the scan this long ago says which space was free")
+    free_margin_m: float = param(0.1, "a return this much short of that scan's beam takes space seen free")
+    free_points: int = param(2, "... at least this many inner returns of a cluster")
+    free_fraction: float = param(0.1, "... and this share of them")
+    free_scans: int = param(2, "of the last min_scans scans, before a track may be called moving")
+    occlusion_m: float = param(0.1, "a neighbouring beam this much nearer hides part of a cluster")
+    lost_after_s: float = param(0.5, "a track unseen this long is forgotten")
+    radius_pad_m: float = param(0.05, "added to the predicted disc's radius (centre and velocity error)")
 
     def __post_init__(self):
         for f in fields(self):

@@ -9,8 +9,11 @@ publisher's cache. Its stamps are t = 0 (the map is static; the map server keeps
 """
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 from wolfnav.schemas import messages as m
 from wolfnav.errors import InputError
+from wolfnav.params import param
 from wolfnav.mapgrid import Grid
 from wolfnav.mapserver.raster import rasterize
 from wolfnav.mapserver.rosmap import load_map
@@ -18,6 +21,14 @@ from wolfnav.world.scenario import DEFAULT_SCENARIO, load_scenario
 
 FRAME = "odom"
 INFO = 20  # rcl_interfaces/Log level
+
+
+@dataclass(frozen=True)
+class MapserverParams:
+    """The map server's section of a parameters file (docs/interfaces.md §8)."""
+
+    resolution_m: float = param(0.05, "cell size of a rasterized scenario (a ROS map keeps its own)",
+                                min=0.001, max=100.0)
 
 
 def load_grid(scenario: str | None = None, map_yaml: str | None = None, resolution_m: float = 0.05) -> Grid:
@@ -38,4 +49,4 @@ def map_messages(grid: Grid, source: str = "", name: str = "mapserver", t_s: flo
     return [("map", msg), ("rosout", m.log(t_s, name, text, INFO))]
 
 
-__all__ = ["load_grid", "map_messages"]
+__all__ = ["MapserverParams", "load_grid", "map_messages"]

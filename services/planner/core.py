@@ -29,6 +29,7 @@ import numpy as np
 
 from wolfnav.costmap import Inflation
 from wolfnav.mapgrid import Grid
+from wolfnav.params import param
 from wolfnav.planner import optimizers
 from wolfnav.planner.guide import astar_cells, turning_points
 from wolfnav.planner.pathcost import PathCost, PathCostWeights, _cached, _grid_key, clearance_field, free_labels
@@ -39,33 +40,48 @@ REASONS = ("start_outside_map", "goal_outside_map", "start_occupied", "goal_occu
            "no_feasible_path")
 
 
+# Fields a parameters file's `planner` section leaves out: the `robot` section fills them.
+PARAMS_SKIP = ("robot_radius_m",)
+
+
 @dataclass(frozen=True)
 class PlannerConfig:
-    waypoints: int = 5  # W, intermediate path nodes (Sec. 7.1)
-    population: int = 20  # N (Sec. 7.1)
-    iterations: int = 100  # K (Sec. 7.1)
-    robot_radius_m: float = 0.2
-    margin_m: float = 0.1  # extra clearance on top of the radius: covers the grid's ~res/sqrt(2) error
-    restarts: int = 2  # extra optimizer runs when the first ends infeasible
-    bow_frac: float = 0.2  # initial pack: bow amplitude up to this x |goal - start| either side
-    jitter_frac: float = 0.05  # ... plus per-waypoint jitter up to this x |goal - start|
-    postprocess: bool = True  # shortcut the raw path into post_waypoints ...
-    refine: bool = True  # ... then slide its vertices to the inflated obstacles' edges (pattern search)
-    refine_step_m: float = 0.2  # the pattern search's first step; it halves down to a quarter cell
-    relative: bool = True  # decision vector = waypoint offsets from the straight line (see create_plan)
-    frame: str = "xy"  # axes of those offsets: "line" (along, normal to start -> goal) or "xy" (the map's)
-    restart_iterations: float = 0.3  # a restart runs this fraction of K (at least 1 iteration) ...
-    restart_seed: float = 0.5  # ... and this fraction of its pack starts around the best path so far
-    lookup: str = "cell"  # path cost clearance: "cell" (nearest cell) or "table" (bilinear, half-cell table)
+    waypoints: int = param(5, "W, intermediate path nodes (Sec. 7.1)", min=1)
+    population: int = param(20, "N, the pack (Sec. 7.1)", min=4)
+    iterations: int = param(100, "K, iterations (Sec. 7.1)", min=1)
+    robot_radius_m: float = param(0.2, "the disc footprint (the robot description's radius_m)")
+    margin_m: float = param(0.1, "extra clearance on top of the radius: covers the grid's ~res/sqrt(2) error")
+    restarts: int = param(2, "extra optimizer runs when the first ends infeasible")
+    bow_frac: float = param(0.2, "initial pack: bow amplitude up to this x |goal - start| either side")
+    jitter_frac: float = param(0.05, "... plus per-waypoint jitter up to this x |goal - start|")
+    postprocess: bool = param(True, "shortcut the raw path into post_waypoints ...")
+    refine: bool = param(True, "... then slide its vertices to the inflated obstacles' edges (pattern search)")
+    refine_step_m: float = param(0.2, "the pattern search's first step; it halves down to a quarter cell")
+    relative: bool = param(True, "decision vector = waypoint offsets from the straight line (see create_plan)")
+    frame: str = param("xy", "axes of those offsets: line (along, normal to start -> goal) or xy (the map's)",
+                       choices=("line", "xy"))
+    restart_iterations: float = param(0.3, "a restart runs this fraction of K (at least 1 iteration) ...")
+    restart_seed: float = param(0.5, "... and this fraction of its pack starts around the best path so far")
+    lookup: str = param("cell", "path cost clearance: cell (nearest cell) or table (bilinear, half-cell table)",
+                        choices=("cell", "table"))
     # the guided planners (GUIDED): wolfnav.costmap's zones instead of the margin, and the guide's pack
-    inflation_radius_m: float = 0.55  # R, end of the soft zone (at least robot radius + 0.1 m)
-    cost_scaling_factor: float = 20.0  # k [1/m] of the soft cost exp(-k (d - r)); Nav2 default 10: README
-    soft_weight: float = 1.0  # path cost per metre at soft cost 1
-    guide_seed: float = 0.5  # this fraction of the pack starts on the guide (jittered), the rest uniform
+    inflation_radius_m: float = param(0.55, "R, end of the soft zone (at least robot radius + 0.1 m)")
+    cost_scaling_factor: float = param(20.0, "k [1/m] of the soft cost exp(-k (d - r)); Nav2 default 10: README")
+    soft_weight: float = param(1.0, "path cost per metre at soft cost 1")
+    guide_seed: float = param(0.5, "this fraction of the pack starts on the guide (jittered), the rest uniform")
+    # the optimizers' own constants: gsgwo's for gsgwo and gsgwo-guided (gsgwo-paper and gwo are the
+    # paper's fixed references, Table 2), pso's for pso
+    gsgwo: optimizers.GSGWOConfig = param(optimizers.IMPROVED_GSGWO, "GSGWO (8)-(20), Table 2 but Smax")
+    pso: optimizers.PSOConfig = param(optimizers.PSOConfig(), "the PSO baseline")
 
     @property
     def inflation_m(self) -> float:
         return self.robot_radius_m + self.margin_m
+
+    def optimizer_config(self, planner: str):
+        """The optimizer constants `planner` runs with: `gsgwo` or `pso` of this config, or None for
+        the fixed references (gsgwo-paper, gwo), which keep their own."""
+        return {"gsgwo": self.gsgwo, "pso": self.pso}.get(PLANNERS.get(planner, ""))
 
     def costmap(self) -> Inflation:
         """The costmap zones of the guided planners (lethal below the robot radius)."""
@@ -247,7 +263,8 @@ def create_plan(grid: Grid | None, start, goal, planner: str = "gsgwo", seed: in
             init = seeded_pack(init, best.x, config.restart_seed, lower, upper, rng,
                                config.jitter_frac * math.dist(start, goal))
         iterations = config.iterations if attempt == 0 else max(1, round(config.restart_iterations * config.iterations))
-        res = optimizers.optimize(PLANNERS[planner], cost, lower, upper, config.population, iterations, rng, init)
+        res = optimizers.optimize(PLANNERS[planner], cost, lower, upper, config.population, iterations, rng, init,
+                                  config.optimizer_config(planner))
         evaluations += res.evaluations
         runs += 1
         if best is None or res.cost < best.cost:
@@ -338,7 +355,8 @@ def guided_plan(grid: Grid | None, start, goal, planner: str, seed: int, config:
     k = min(n, max(1, round(config.guide_seed * n)))
     init[:k] = np.clip(rng.uniform(-0.1, 0.1, size=(k, 2 * W)) * half, lower, upper)
     init[0] = np.clip(0.0, lower, upper)
-    res = optimizers.optimize(PLANNERS[planner], cost, lower, upper, n, config.iterations, rng, init)
+    res = optimizers.optimize(PLANNERS[planner], cost, lower, upper, n, config.iterations, rng, init,
+                              config.optimizer_config(planner))
     # row 0 of the pack is the guide and the optimizer returns the best it evaluated, so P costs at
     # most the guide's cost; post-processing never adds cost. (Infeasible only if the guide were.)
     P = cost.points(res.x)[0]

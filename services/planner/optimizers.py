@@ -16,6 +16,8 @@ from typing import Callable
 
 import numpy as np
 
+from wolfnav.params import param
+
 BatchCost = Callable[[np.ndarray], np.ndarray]
 
 
@@ -32,26 +34,28 @@ class OptResult:
 class GSGWOConfig:
     """Switches and constants of GSGWO (Table 2 values). All three switches off is plain GWO."""
 
-    sigmoid_factor: bool = True  # improvement 1, formula (8); off: linear a from 2 to 0
-    crossover_mutation: bool = True  # improvement 2, formulas (9)-(16)
-    annealing: bool = True  # improvement 3, formulas (17)-(20)
-    a1: float = 0.0  # lower bound of a
-    a2: float = 2.0  # upper bound of a
-    s_max: float = 20.0  # sigmoid steepness
-    pc1: float = 0.8  # crossover probability, upper bound
-    pc2: float = 0.08  # crossover probability, lower bound
-    pm1: float = 0.5  # mutation probability, upper bound
-    pm2: float = 0.05  # mutation probability, lower bound
-    cooling: float = 0.85  # lambda of (18)
+    sigmoid_factor: bool = param(True, "improvement 1, formula (8); off: linear a from 2 to 0")
+    crossover_mutation: bool = param(True, "improvement 2, formulas (9)-(16)")
+    annealing: bool = param(True, "improvement 3, formulas (17)-(20)")
+    a1: float = param(0.0, "a1 of (8), Table 2")
+    a2: float = param(2.0, "a2 of (8), Table 2")
+    s_max: float = param(20.0, "Smax of (8), Table 2 (gsgwo: 10, ours, README)")
+    pc1: float = param(0.8, "Pc1 of (12), Table 2")
+    pc2: float = param(0.08, "Pc2 of (12), Table 2")
+    pm1: float = param(0.5, "Pm1 of (13), Table 2")
+    pm2: float = param(0.05, "Pm2 of (13), Table 2")
+    cooling: float = param(0.85, "λ of (18), Table 2")
     # Readings where the paper is not clear (docs/formulas.md); the defaults are the strict ones.
-    t0: str = "alpha"  # (17) T0 = |f_alpha| / ln 5 ("alpha"), or the pack's spread (mean - alpha) / ln 5
-    mutation: str = "uniform"  # (14) y_n uniform in the bounds, or "local": uniform in x_n +- (a/a2) half-width,
-    #                           or "pack": uniform in [min, max] of component n over the pack
-    offspring: str = "moved"  # cross/mutate the moved pack ("moved", one more cost call per iteration), or
-    #                           the pack before the move ("before": moved pack + offspring in one call), or
-    #                           "inplace": the moved pack itself is crossed/mutated (X', N wolves, N evaluations
-    #                           per iteration as GWO) and merged with the pack before the move X (2N -> best N)
-    mutation_centre: str = "self"  # "local" mutation around the wolf's own x_n ("self") or the alpha's ("alpha")
+    t0: str = param("alpha", "(17) T0 = |f_alpha| / ln 5 (alpha), or the pack's spread (mean - alpha) / ln 5",
+                    choices=("alpha", "spread"))
+    mutation: str = param("uniform", "(14) y_n uniform in the bounds; local: uniform in x_n +- (a/a2) half-width; "
+                          "pack: uniform in [min, max] of component n over the pack",
+                          choices=("uniform", "local", "pack"))
+    offspring: str = param("moved", "cross/mutate the moved pack (one more cost call per iteration); before: the "
+                           "pack before the move; inplace: the moved pack itself, merged with the pack before "
+                           "the move (2N -> best N)", choices=("moved", "before", "inplace"))
+    mutation_centre: str = param("self", "local mutation around the wolf's own x_n (self) or the alpha's",
+                                 choices=("self", "alpha"))
 
 
 # The paper's Table 3 columns: GWO1 = crossover/mutation + annealing, GWO2 = convergence factor only,
@@ -339,11 +343,11 @@ def gsgwo(cost: BatchCost, lower, upper, n: int, iterations: int, rng: np.random
 class PSOConfig:
     """Standard inertia-weight PSO (Shi and Eberhart 1998)."""
 
-    w_start: float = 0.9  # inertia weight at the first iteration ...
-    w_end: float = 0.4  # ... falling linearly to this at the last
-    c1: float = 2.0  # cognitive (own best) acceleration
-    c2: float = 2.0  # social (swarm best) acceleration
-    v_max_frac: float = 0.2  # velocity clamp per dimension, as a fraction of (upper - lower)
+    w_start: float = param(0.9, "inertia weight at the first iteration ...")
+    w_end: float = param(0.4, "... falling linearly to this at the last")
+    c1: float = param(2.0, "cognitive (own best) acceleration")
+    c2: float = param(2.0, "social (swarm best) acceleration")
+    v_max_frac: float = param(0.2, "velocity clamp per dimension, as a fraction of (upper - lower)")
 
 
 def pso(cost: BatchCost, lower, upper, n: int, iterations: int, rng: np.random.Generator,
@@ -380,13 +384,14 @@ def pso(cost: BatchCost, lower, upper, n: int, iterations: int, rng: np.random.G
 
 
 def optimize(name: str, cost: BatchCost, lower, upper, n: int, iterations: int, rng: np.random.Generator,
-             init: np.ndarray | None = None) -> OptResult:
-    """Run the optimizer called `name` (one of OPTIMIZERS)."""
+             init: np.ndarray | None = None, cfg: GSGWOConfig | PSOConfig | None = None) -> OptResult:
+    """Run the optimizer called `name` (one of OPTIMIZERS), with `cfg` instead of its own
+    configuration when given (a parameters file's `gsgwo` or `pso`)."""
     if name == "pso":
-        return pso(cost, lower, upper, n, iterations, rng, init)
+        return pso(cost, lower, upper, n, iterations, rng, init, cfg or PSOConfig())
     if name not in VARIANTS:
         raise ValueError(f"unknown optimizer {name!r}; choose from {', '.join(OPTIMIZERS)}")
-    return gwo_family(cost, lower, upper, n, iterations, rng, VARIANTS[name], init, name)
+    return gwo_family(cost, lower, upper, n, iterations, rng, cfg or VARIANTS[name], init, name)
 
 
 OPTIMIZERS = (*VARIANTS, "pso")

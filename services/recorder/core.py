@@ -13,9 +13,19 @@ stays readable by every ros2 tool. Nothing is dropped; `undecoded/<key>` counts 
 from __future__ import annotations
 
 from collections import Counter
+from dataclasses import dataclass
 
+from wolfnav.params import param
 from wolfnav.schemas import codec
 from wolfnav.recorder.writer import LogWriter, key_type
+
+
+@dataclass(frozen=True)
+class RecorderParams:
+    """The recorder's section of a parameters file (docs/interfaces.md §8)."""
+
+    flush_s: float = param(0.5, "close the current chunk at least this often: a SIGKILL loses at most this much",
+                           min=1e-3)
 
 
 class Recorder:
