@@ -117,6 +117,12 @@ def load_section(path: str | os.PathLike | None, section: str, base, skip: tuple
     return base if values is None else overlay(base, values, section, str(path), skip)
 
 
+def add_params_argument(p) -> None:
+    """`--params FILE` of a service (and of `wolfnav run`, which hands its file on to every service)."""
+    p.add_argument("--params", metavar="FILE",
+                   help=f"a parameters file (YAML, Nav2's layout; `wolfnav params dump` writes one); default ${ENV}")
+
+
 def params_path(args) -> str | None:
     """The parameters file of a service: --params, else $WOLFNAV_PARAMS, else none."""
     return getattr(args, "params", None) or os.environ.get(ENV) or None

@@ -24,14 +24,16 @@ from wolfnav.bus.node import Node
 from wolfnav.bus.service import add_service_arguments, run_service
 from wolfnav.errors import InputError
 from wolfnav.sim2d.handler import SimHandler
-from wolfnav.world.scenario import DEFAULT_SCENARIO, load_scenario
+from wolfnav.params import add_params_argument, load_section, params_path
+from wolfnav.sim2d.params import SimParams
+from wolfnav.world.scenario import DEFAULT_SCENARIO, load_scenario, robot_description, with_robot
 from wolfnav.sim2d.world import Sim
 
 log = logging.getLogger("wolfnav.sim")
 
 IDLE_PERIOD_S = 0.1  # lockstep, before the first plan: republish t = 0 this often [s wall]
 LAG_S = 0.25  # behind the wall clock by more than this [s wall]: cannot keep up
-LOCKSTEP_TIMEOUT_S = 2.0
+LOCKSTEP_TIMEOUT_S = SimParams().lockstep_timeout_s
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
@@ -41,22 +43,28 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help="sim speed against the wall clock: 1 real time (default), R x real time, "
                         "0 lockstep with the controller (deterministic)")
     p.add_argument("--seed", type=int, default=0, metavar="N", help="seed of the lidar noise (default 0)")
-    p.add_argument("--lockstep-timeout", type=float, default=LOCKSTEP_TIMEOUT_S, metavar="S",
+    p.add_argument("--lockstep-timeout", type=float, metavar="S",
                    help=f"lockstep: wall seconds a tick waits for its cmd_vel (default {LOCKSTEP_TIMEOUT_S:g})")
     p.add_argument("--continue-on-collision", action="store_true",
                    help="lockstep: time goes on after a contact (default: it stops at the control tick "
                         "after the first contact, as it does at the goal)")
+    add_params_argument(p)
     add_service_arguments(p)
 
 
 def main(args: argparse.Namespace) -> int:
     if not (math.isfinite(args.rate) and args.rate >= 0.0):
         raise InputError(f"must be a finite number >= 0, not {args.rate}", field="--rate")
-    if not (math.isfinite(args.lockstep_timeout) and args.lockstep_timeout > 0.0):
-        raise InputError(f"must be a finite number > 0, not {args.lockstep_timeout}", field="--lockstep-timeout")
+    path = params_path(args)
+    timeout_s = load_section(path, "sim", SimParams()).lockstep_timeout_s
+    if args.lockstep_timeout is not None:
+        if not (math.isfinite(args.lockstep_timeout) and args.lockstep_timeout > 0.0):
+            raise InputError(f"must be a finite number > 0, not {args.lockstep_timeout}", field="--lockstep-timeout")
+        timeout_s = args.lockstep_timeout
     scenario = load_scenario(args.scenario)  # bad input fails here, before any session opens
+    scenario = with_robot(scenario, robot_description(path, scenario))  # the parameters file's robot, if any
     return run_service("sim", args, lambda node: serve(node, Sim(scenario, args.seed), args.rate,
-                                                       args.lockstep_timeout, not args.continue_on_collision))
+                                                       timeout_s, not args.continue_on_collision))
 
 
 def serve(node: Node, sim: Sim, rate: float, lockstep_timeout_s: float = LOCKSTEP_TIMEOUT_S,

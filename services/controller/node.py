@@ -25,10 +25,12 @@ from dataclasses import replace
 from wolfnav import topics
 from wolfnav.bus.node import Event, Node
 from wolfnav.bus.service import add_service_arguments, run_service
-from wolfnav.controller.config import ControllerConfig
+from wolfnav.controller.config import PARAMS_SKIP, ControllerConfig
 from wolfnav.controller.core import CONTROLLERS, make_controller
 from wolfnav.controller.handler import ControllerHandler
 from wolfnav.errors import InputError
+from wolfnav.params import add_params_argument, load_section, params_path
+from wolfnav.world.scenario import robot_description
 
 SERVICE = "controller"
 ODOM_WAIT_S = 0.05  # wall time a scan waits for the odom of its stamp
@@ -67,29 +69,38 @@ def variant_flags(args: argparse.Namespace) -> list[str]:
 def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--controller", choices=CONTROLLERS, default="idwa", help="default idwa")
     p.add_argument("--scenario", metavar="SCENARIO",
-                   help="take robot radius, limits and goal tolerance from this scenario")
+                   help="take robot radius, limits and goal tolerance from this scenario (a parameters "
+                        "file's robot section goes over it)")
     p.add_argument("--robot-radius", type=float, metavar="R", help="robot radius in m (default 0.2)")
     p.add_argument("--goal-tolerance", type=float, metavar="T", help="goal tolerance in m (default 0.25)")
     add_variant_arguments(p)
     p.add_argument("--lockstep", action="store_true",
                    help="lockstep runs (wolfnav run --rate 0): hold a step's cmd_vel until the planner "
                         f"answers its replan request (at most {REPLAN_WAIT_S:g} s)")
+    add_params_argument(p)
     add_service_arguments(p)
 
 
 def make_config(args: argparse.Namespace) -> ControllerConfig:
-    """The ControllerConfig the options describe; InputError naming the option on a bad value."""
-    cfg = ControllerConfig(adaptive_speed=not args.no_adaptive_speed, path_offset=not args.no_path_offset,
-                           predict_motion=getattr(args, "predict_motion", None))
+    """The ControllerConfig of the defaults, the scenario's robot, the parameters file (`robot` and
+    `controller`) and the options, each over the one before; InputError naming the option or field."""
+    if args.scenario and (args.robot_radius is not None or args.goal_tolerance is not None):
+        raise InputError("give either --scenario or --robot-radius/--goal-tolerance, not both", field="--scenario")
+    path = params_path(args)
+    scenario = None
     if args.scenario:
-        if args.robot_radius is not None or args.goal_tolerance is not None:
-            raise InputError("give either --scenario or --robot-radius/--goal-tolerance, not both",
-                             field="--scenario")
         from wolfnav.world.scenario import load_scenario  # raises InputError naming the file and field
 
-        robot = load_scenario(args.scenario).robot
-        return replace(cfg, robot_radius_m=robot.radius_m, goal_tolerance_m=robot.goal_tolerance_m,
-                       limits=robot.limits)
+        scenario = load_scenario(args.scenario)
+    robot = robot_description(path, scenario)
+    cfg = load_section(path, SERVICE, ControllerConfig(), PARAMS_SKIP)
+    cfg = replace(cfg, robot_radius_m=robot.radius_m, goal_tolerance_m=robot.goal_tolerance_m, limits=robot.limits)
+    if args.no_adaptive_speed:
+        cfg = replace(cfg, adaptive_speed=False)
+    if args.no_path_offset:
+        cfg = replace(cfg, path_offset=False)
+    if getattr(args, "predict_motion", None) is not None:
+        cfg = replace(cfg, predict_motion=args.predict_motion)
     for flag, name, value in (("--robot-radius", "robot_radius_m", args.robot_radius),
                               ("--goal-tolerance", "goal_tolerance_m", args.goal_tolerance)):
         if value is None:

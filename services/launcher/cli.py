@@ -28,6 +28,7 @@ from wolfnav.bus.stopsignal import on_stop_signals
 from wolfnav.bus import BusOptions, Node
 from wolfnav.bus.service import setup_logging
 from wolfnav.controller.node import add_variant_arguments, variant_flags
+from wolfnav import params
 from wolfnav.errors import InputError
 from wolfnav.launcher.graph import NodeSpec, RobotSpec, load_graph, resolve_graph
 from wolfnav.launcher.monitor import RunMonitor
@@ -62,6 +63,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--zenoh-config", metavar="FILE",
                    help="zenoh JSON5 config (TLS, access control) for the launcher's router and every service "
                         "(default $WOLFNAV_ZENOH_CONFIG); the services then connect as clients to the router")
+    params.add_params_argument(p)
     p.add_argument("--service-logs", metavar="DIR", help="where each service's output goes (default beside the log)")
     p.add_argument("--quiet", action="store_true", help="no progress line")
 
@@ -79,8 +81,11 @@ def _validate(args) -> None:
         raise InputError("--record and --no-record exclude each other", field="--record")
 
 
-def graph_variables(args, scenario, scenario_ref: str, record: Path | None, viz_file: Path | None) -> dict:
-    """The ${...} values a graph file is filled with, from `wolfnav run`'s options (docs/graph.md)."""
+def graph_variables(args, scenario, scenario_ref: str, record: Path | None, viz_file: Path | None,
+                    robot=None) -> dict:
+    """The ${...} values a graph file is filled with, from `wolfnav run`'s options (docs/graph.md);
+    `robot` (a RobotDescription: the parameters file's over the scenario's) gives the robot's values."""
+    robot = robot or scenario.robot
     return {
         "scenario": scenario_ref, "scenario_name": scenario.name,
         "planner": args.planner, "controller": args.controller,
@@ -91,11 +96,35 @@ def graph_variables(args, scenario, scenario_ref: str, record: Path | None, viz_
         "record_base": str(Path(record).with_suffix("")) if record is not None else "",
         "viz": "1" if args.viz else "",
         "viz_output": ["-o", str(viz_file)] if viz_file is not None else [],
-        "robot_radius_m": f"{scenario.robot.radius_m:g}",
-        "goal_tolerance_m": f"{scenario.robot.goal_tolerance_m:g}",
+        "robot_radius_m": f"{robot.radius_m:g}",
+        "goal_tolerance_m": f"{robot.goal_tolerance_m:g}",
         "namespace": args.namespace.strip("/"),
         "sim_flags": ["--continue-on-collision"] if args.continue_on_collision else [],
     }
+
+
+def effective_params(args, folder: Path) -> Path | None:
+    """The parameters file every service of the run reads ($WOLFNAV_PARAMS): the given one, with
+    the run's options that are parameters (the controller's ablation switches) written in, so
+    that the recorder's copy of the resolved parameters says what ran. None: neither was given."""
+    from ruamel.yaml import YAML
+
+    path = params.params_path(args)
+    given = params.read_file(path) if path else {}
+    switches = {name: value for name, value, on in (
+        ("adaptive_speed", False, args.no_adaptive_speed), ("path_offset", False, args.no_path_offset),
+        ("predict_motion", args.predict_motion, args.predict_motion is not None)) if on}
+    if not path and not switches:
+        return None
+    if switches:
+        given["controller"] = {**given.get("controller", {}), **switches}
+    folder.mkdir(parents=True, exist_ok=True)
+    out = folder / "params.yaml"
+    with out.open("w", encoding="utf-8") as f:
+        yaml = YAML(typ="safe", pure=True)
+        yaml.default_flow_style = False
+        yaml.dump({name: {params.ROS_PARAMETERS: v} for name, v in given.items()}, f)
+    return out.resolve()
 
 
 def _services(nodes: list[NodeSpec], logs_dir: Path, env: dict) -> list[ServiceProcess]:
@@ -164,7 +193,7 @@ def _bus_endpoint(zenoh_config: str) -> tuple[str, bool]:
 
 
 def main(args: argparse.Namespace) -> int:
-    from wolfnav.world.scenario import load_scenario, resolve
+    from wolfnav.world.scenario import load_scenario, resolve, robot_description
 
     _validate(args)
     graph = load_graph(resolve_graph(args.graph))  # InputError -> exit 2 before anything starts
@@ -185,11 +214,19 @@ def main(args: argparse.Namespace) -> int:
     if args.viz and not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
         # Headless: keep the live view as a file beside the log instead of a viewer window.
         viz_file = (record or logs_dir / scenario.name).with_suffix(".rrd")
-    robot_specs, nodes = graph.instantiate(graph_variables(args, scenario, scenario_ref, record, viz_file))
+    from wolfnav.params_cli import resolve as resolve_params
+
+    resolve_params(params.params_path(args), scenario_ref)  # a bad parameters file fails here, before anything starts
+    params_file = effective_params(args, logs_dir)
+    robot = robot_description(params_file, scenario)
+    robot_specs, nodes = graph.instantiate(graph_variables(args, scenario, scenario_ref, record, viz_file, robot))
 
     endpoint, named_in_config = _bus_endpoint(zenoh_config)
     env = dict(os.environ, WOLFNAV_CONNECT=endpoint, WOLFNAV_LISTEN="tcp/127.0.0.1:0", PYTHONUNBUFFERED="1")
     env.pop("WOLFNAV_ZENOH_CONFIG", None)
+    env.pop(params.ENV, None)
+    if params_file is not None:
+        env[params.ENV] = str(params_file)
     env.pop("WOLFNAV_MODE", None)
     if zenoh_config:
         # Every link goes through the launcher's router, where the file's TLS and access control
@@ -220,7 +257,8 @@ def main(args: argparse.Namespace) -> int:
 
     for i, r in enumerate(robot_specs):
         sc = scenario if r.scenario == scenario_ref else load_scenario(r.scenario)
-        robots.append(_Robot(r, sc, RunMonitor(goal=sc.robot.goal, goal_tolerance_m=sc.robot.goal_tolerance_m,
+        tolerance_m = robot_description(params_file, sc).goal_tolerance_m
+        robots.append(_Robot(r, sc, RunMonitor(goal=sc.robot.goal, goal_tolerance_m=tolerance_m,
                                                timeout_s=args.timeout, stop_on_collision=not args.continue_on_collision),
                              bus(r.namespace)))
     for s in nodes:

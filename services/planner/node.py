@@ -7,12 +7,16 @@ replans it would start itself (the lockstep controller asks for them instead, se
 from __future__ import annotations
 
 import argparse
+from dataclasses import replace
 
 from wolfnav import topics
 from wolfnav.bus.node import Node
 from wolfnav.bus.service import add_service_arguments, run_service
 from wolfnav.errors import InputError
-from wolfnav.planner.core import PLANNERS, get_planner
+from wolfnav.params import add_params_argument, params_path
+from wolfnav.planner.core import PLANNERS, SwarmPlanner
+from wolfnav.planner.plan_cli import add_search_arguments, search_config
+from wolfnav.world.scenario import robot_description
 from wolfnav.planner.handler import PlannerHandler
 
 SERVICE = "planner"
@@ -21,34 +25,31 @@ SERVICE = "planner"
 def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--planner", choices=sorted(PLANNERS), default="gsgwo", help="optimizer (default gsgwo)")
     p.add_argument("--seed", type=int, default=0, help="base seed; plan attempt i uses a seed derived from it and i")
-    p.add_argument("--waypoints", type=int, default=5, metavar="W", help="intermediate path nodes (default 5)")
-    p.add_argument("--population", type=int, default=20, metavar="N", help="pack size (default 20)")
-    p.add_argument("--iterations", type=int, default=100, metavar="K", help="iterations (default 100)")
+    add_search_arguments(p)
     p.add_argument("--lockstep", action="store_true",
                    help="lockstep runs (wolfnav run --rate 0): no replans of its own when the robot strays; "
                         "the controller asks and waits for the answer")
     robot = p.add_mutually_exclusive_group()
     robot.add_argument("--robot-radius", type=float, metavar="R", help="robot radius in m (default 0.2)")
     robot.add_argument("--scenario", metavar="SCENARIO", help="take the robot radius from this scenario")
+    add_params_argument(p)
     add_service_arguments(p)
 
 
 def make_handler(args: argparse.Namespace) -> PlannerHandler:
     """The handler the options describe; InputError on a bad value."""
-    for name, low in (("waypoints", 1), ("population", 4), ("iterations", 1)):
-        if getattr(args, name) < low:
-            raise InputError(f"must be >= {low}, got {getattr(args, name)}", field=f"--{name}")
-    radius = 0.2
+    path = params_path(args)
+    scenario = None
     if args.scenario:
         from wolfnav.world.scenario import load_scenario  # raises InputError naming the file and field
-        radius = load_scenario(args.scenario).robot.radius_m
-    elif args.robot_radius is not None:
+        scenario = load_scenario(args.scenario)
+    radius = robot_description(path, scenario).radius_m
+    if args.robot_radius is not None:
         if not 0.0 < args.robot_radius < 100.0:
             raise InputError(f"must be a positive length in m, got {args.robot_radius}", field="--robot-radius")
         radius = args.robot_radius
-    planner = get_planner(args.planner, waypoints=args.waypoints, population=args.population,
-                          iterations=args.iterations, robot_radius_m=radius)
-    return PlannerHandler(planner, seed=args.seed, name=SERVICE, lockstep=args.lockstep)
+    config = replace(search_config(args, path), robot_radius_m=radius)
+    return PlannerHandler(SwarmPlanner(args.planner, config), seed=args.seed, name=SERVICE, lockstep=args.lockstep)
 
 
 def serve(node: Node, handler: PlannerHandler) -> int:

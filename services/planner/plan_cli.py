@@ -1,36 +1,100 @@
-"""`wolfnav plan SCENARIO`: one offline global plan on the scenario's static map (docs/interfaces.md §2).
+"""`wolfnav plan SCENARIO`: one offline global plan on the scenario's static map (docs/interfaces.md §2);
+`wolfnav plan --map office.yaml --start X,Y[,θ] --goal X,Y`: the same on a ROS map_server map.
 
-Builds the grid itself (wolfnav.mapserver.raster.rasterize), no bus. Exit 0 with a feasible plan,
+Builds the grid itself (wolfnav.mapserver.raster.rasterize, or reads the map), no bus. Exit 0 with a feasible plan,
 1 when infeasible (the reason is printed, and in --json), 2 on bad input.
 """
 from __future__ import annotations
 
 import argparse
 import json
+import math
 import time
+from dataclasses import replace
+from pathlib import Path
 
 from wolfnav.errors import InputError
-from wolfnav.planner.core import PLANNERS, PlannerConfig, PlanResult
+from wolfnav.params import add_params_argument, load_section, params_path
+from wolfnav.planner.core import PARAMS_SKIP, PLANNERS, PlannerConfig, PlanResult
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("scenario", metavar="SCENARIO", help="scenario file or packaged name (e.g. paper-s1)")
+    p.add_argument("scenario", nargs="?", metavar="SCENARIO",
+                   help="scenario file or packaged name (e.g. paper-s1); or --map, --start and --goal")
+    p.add_argument("--map", metavar="FILE.yaml", help="a ROS map_server map (YAML beside its PGM/PNG) instead")
+    p.add_argument("--start", type=point, metavar="X,Y[,θ]", help="with --map: the start in m (θ in rad is ignored)")
+    p.add_argument("--goal", type=point, metavar="X,Y", help="with --map: the goal in m")
     p.add_argument("--planner", choices=sorted(PLANNERS), default="gsgwo", help="default gsgwo")
     p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.add_argument("--raw", action="store_true", help="report the optimizer's own path, not the post-processed one")
-    p.add_argument("--waypoints", type=int, default=5, metavar="W", help="intermediate path nodes (default 5)")
-    p.add_argument("--population", type=int, default=20, metavar="N", help="pack size (default 20)")
-    p.add_argument("--iterations", type=int, default=100, metavar="K", help="iterations (default 100)")
-    p.add_argument("--resolution", type=float, default=0.05, metavar="M", help="grid cell size in m (default 0.05)")
+    add_search_arguments(p)
+    p.add_argument("--resolution", type=float, metavar="M",
+                   help="grid cell size in m for a scenario (default the mapserver section's, 0.05)")
+    add_params_argument(p)
 
 
-def _check(args: argparse.Namespace) -> None:
+def add_search_arguments(p: argparse.ArgumentParser) -> None:
+    """W, N and K, over the parameters file's planner section (shared with `wolfnav planner`)."""
+    p.add_argument("--waypoints", type=int, metavar="W", help="intermediate path nodes (default 5)")
+    p.add_argument("--population", type=int, metavar="N", help="pack size (default 20)")
+    p.add_argument("--iterations", type=int, metavar="K", help="iterations (default 100)")
+
+
+def search_config(args: argparse.Namespace, params_file: str | None) -> PlannerConfig:
+    """PlannerConfig: the defaults, the file's planner section, then --waypoints/--population/--iterations."""
+    config = load_section(params_file, "planner", PlannerConfig(), PARAMS_SKIP)
     for name, low in (("waypoints", 1), ("population", 4), ("iterations", 1)):
-        if getattr(args, name) < low:
-            raise InputError(f"must be >= {low}, got {getattr(args, name)}", field=f"--{name}")
-    if not 0.005 <= args.resolution <= 1.0:
-        raise InputError(f"must be in [0.005, 1] m, got {args.resolution}", field="--resolution")
+        value = getattr(args, name)
+        if value is None:
+            continue
+        if value < low:
+            raise InputError(f"must be >= {low}, got {value}", field=f"--{name}")
+        config = replace(config, **{name: value})
+    return config
+
+
+def point(text: str) -> tuple[float, ...]:
+    """X,Y or X,Y,θ: finite numbers, for --start and --goal (argparse turns ValueError into exit 2)."""
+    parts = text.split(",")
+    values = [float(v) for v in parts]  # ValueError: argparse says "invalid _point value"
+    if len(values) not in (2, 3) or not all(math.isfinite(v) for v in values):
+        raise argparse.ArgumentTypeError(f"expected X,Y or X,Y,θ in m (and rad), got {text!r}")
+    return tuple(values)
+
+
+def _problem(args: argparse.Namespace, path: str | None):
+    """(name, grid, start, goal, robot radius) from the scenario or from --map/--start/--goal."""
+    from wolfnav.world.scenario import load_scenario, robot_description  # raises InputError on bad files
+
+    if args.map:
+        if args.scenario:
+            raise InputError("give a SCENARIO or --map, not both", field="--map")
+        for flag in ("start", "goal"):
+            if getattr(args, flag) is None:
+                raise InputError("needed with --map", field=f"--{flag}")
+        if len(args.goal) != 2:
+            raise InputError(f"expected X,Y, got {len(args.goal)} values", field="--goal")
+        if args.resolution is not None:
+            raise InputError("a ROS map keeps its own resolution", field="--resolution")
+        from wolfnav.mapserver.rosmap import load_map
+
+        grid = load_map(args.map)
+        return Path(args.map).stem, grid, args.start[:2], args.goal, robot_description(path).radius_m
+    if args.start is not None or args.goal is not None:
+        raise InputError("only with --map (a scenario has its own start and goal)", field="--start" if args.start else "--goal")
+    scenario = load_scenario(args.scenario)
+    from wolfnav.mapserver.handler import MapserverParams
+    from wolfnav.mapserver.raster import rasterize
+
+    resolution = load_section(path, "mapserver", MapserverParams()).resolution_m
+    if args.resolution is not None:
+        if not 0.005 <= args.resolution <= 1.0:
+            raise InputError(f"must be in [0.005, 1] m, got {args.resolution}", field="--resolution")
+        resolution = args.resolution
+    grid = rasterize(scenario, resolution)
+    robot = robot_description(path, scenario)
+    return scenario.name, grid, scenario.robot.start, scenario.robot.goal, robot.radius_m
 
 
 def result_json(result: PlanResult, raw: bool = False, load_ms: float | None = None) -> dict:
@@ -66,25 +130,23 @@ def load_planner() -> float:
 
 
 def main(args: argparse.Namespace) -> int:
-    from wolfnav.world.scenario import load_scenario  # raises InputError on bad files
-
-    _check(args)
-    scenario = load_scenario(args.scenario)
+    path = params_path(args)
+    if not args.scenario and not args.map:
+        raise InputError("give a SCENARIO, or --map FILE.yaml with --start and --goal", field="SCENARIO")
+    config = search_config(args, path)  # bad options and files fail before the kernels load
+    name, grid, start, goal, radius = _problem(args, path)
+    config = replace(config, robot_radius_m=radius)
     load_ms = load_planner()
-    from wolfnav.mapserver.raster import rasterize
     from wolfnav.planner.core import create_plan
 
-    grid = rasterize(scenario, args.resolution)
-    config = PlannerConfig(waypoints=args.waypoints, population=args.population, iterations=args.iterations,
-                           robot_radius_m=scenario.robot.radius_m)
-    result = create_plan(grid, scenario.robot.start, scenario.robot.goal, args.planner, args.seed, config)
+    result = create_plan(grid, start, goal, args.planner, args.seed, config)
     doc = result_json(result, args.raw, load_ms)
     if args.json:
         print(json.dumps(doc))
     else:
         which = "raw optimizer path" if args.raw else "post-processed path"
-        print(f"{scenario.name}: {args.planner} seed {args.seed}, {args.waypoints} waypoints, "
-              f"N={args.population}, K={args.iterations}, grid {grid.width}x{grid.height} at {args.resolution} m")
+        print(f"{name}: {args.planner} seed {args.seed}, {config.waypoints} waypoints, "
+              f"N={config.population}, K={config.iterations}, grid {grid.width}x{grid.height} at {grid.resolution_m:g} m")
         if result.feasible:
             print(f"feasible, {which}: {doc['length_m']:.3f} m (raw {result.length_m:.3f} m, "
                   f"fitness {result.fitness:.3f}), {result.time_ms:.1f} ms (+ {load_ms:.0f} ms load), "

@@ -3,7 +3,8 @@
 zenoh's callback only stamps and queues (an unbounded queue: nothing is dropped, memory absorbs
 bursts); the service loop writes, flushes every `--flush-s` (default 0.5 s, so a SIGKILL loses
 at most that much) and, on SIGINT/SIGTERM, drains the queue, writes the per-key counts as
-metadata, the summary and the index, logs the counts and exits 0.
+metadata, the summary and the index, logs the counts and exits 0. The `wolfnav` metadata record
+holds the namespace, every --meta and, under `params`, the resolved parameters (YAML).
 """
 from __future__ import annotations
 
@@ -18,10 +19,12 @@ import time
 from wolfnav.bus.node import Node
 from wolfnav.bus.service import add_service_arguments, run_service
 from wolfnav.errors import InputError
-from wolfnav.recorder.core import Recorder
+from wolfnav.params import add_params_argument, load_section, params_path
+from wolfnav.recorder.core import Recorder, RecorderParams
 from wolfnav.recorder.writer import LogWriter
 
 log = logging.getLogger("wolfnav.recorder")
+PARAMS_META = "params"  # key in the file's `wolfnav` metadata record: the resolved parameters, YAML
 
 
 def default_path(prefix: str = "") -> str:
@@ -34,10 +37,11 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help="NAME.mcap: that MCAP file and the rosbag2 bag folder NAME/ beside it; NAME: only the "
                         "bag folder NAME/ (metadata.yaml, NAME_0.mcap), as ros2 bag record -o (default "
                         "logs/<UTC time>.mcap)")
-    p.add_argument("--flush-s", type=float, default=0.5, metavar="S",
-                   help="close the current chunk at least this often [s] (default 0.5)")
+    p.add_argument("--flush-s", type=float, metavar="S",
+                   help="close the current chunk at least this often [s] (default the recorder section's, 0.5)")
     p.add_argument("--meta", action="append", default=[], metavar="KEY=VALUE",
                    help="extra metadata for the file (e.g. scenario=paper-dyn-1 robot_radius_m=0.2), repeatable")
+    add_params_argument(p)
     add_service_arguments(p)
 
 
@@ -100,12 +104,29 @@ def record(node: Node, path: str, flush_s: float, meta: dict[str, str]) -> int:
     return 0
 
 
+def resolved_params(params_file: str | None, meta: dict[str, str]) -> str:
+    """The parameters the run's services resolve, as `wolfnav params dump` prints them: the
+    defaults, the robot of the scenario named in the metadata (when it is one), the file."""
+    from wolfnav.params_cli import resolved_yaml
+    from wolfnav.world.scenario import resolve
+
+    scenario = meta.get("scenario")
+    if scenario and not resolve(scenario).is_file():
+        scenario = None  # free text, not a scenario: the defaults' robot
+    return resolved_yaml(params_file, scenario)
+
+
 def main(args: argparse.Namespace) -> int:
     path = args.output or default_path()
-    if not args.flush_s > 0:
-        raise InputError(f"must be > 0, got {args.flush_s}", field="--flush-s")
+    params_file = params_path(args)
+    flush_s = load_section(params_file, "recorder", RecorderParams()).flush_s
+    if args.flush_s is not None:
+        if not args.flush_s > 0:
+            raise InputError(f"must be > 0, got {args.flush_s}", field="--flush-s")
+        flush_s = args.flush_s
     meta = parse_meta(args.meta)
+    meta[PARAMS_META] = resolved_params(params_file, meta)  # a bad file fails here, before anything is written
     folder = os.path.dirname(path)
     if folder:
         os.makedirs(folder, exist_ok=True)
-    return run_service("recorder", args, lambda node: record(node, path, args.flush_s, meta))
+    return run_service("recorder", args, lambda node: record(node, path, flush_s, meta))

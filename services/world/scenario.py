@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import importlib.util
 import math
+from dataclasses import replace
 import tomllib
 from pathlib import Path
 
@@ -36,7 +37,8 @@ from wolfnav.errors import InputError
 from wolfnav.world.geometry import bounds_clearance, obstacle_sdf
 from wolfnav.world.model import Obstacle, Scenario
 from wolfnav.world.motion import obstacle_position
-from wolfnav.world.robot import Lidar, Robot, RobotLimits
+from wolfnav.params import load_section
+from wolfnav.world.robot import Lidar, Robot, RobotDescription, RobotLimits
 
 
 def _packaged_dir() -> Path:
@@ -116,6 +118,18 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
     except UnicodeDecodeError as exc:  # tomllib decodes the bytes itself: a binary file ends here
         raise InputError(f"not a TOML text file (no UTF-8 at byte {exc.start})", source=src) from None
     return parse_scenario(doc, source=src, default_name=path.stem)
+
+
+def robot_description(params_file: str | None = None, scenario: Scenario | None = None) -> RobotDescription:
+    """The robot a service drives: the defaults, or the scenario's [robot] and [lidar], with the
+    parameters file's `robot` section over them (docs/interfaces.md §8)."""
+    base = RobotDescription.of(scenario.robot, scenario.lidar) if scenario is not None else RobotDescription()
+    return load_section(params_file, "robot", base)
+
+
+def with_robot(scenario: Scenario, robot: RobotDescription) -> Scenario:
+    """`scenario` with this robot (its start and goal stay the scenario's)."""
+    return replace(scenario, robot=robot.on(scenario.robot), lidar=robot.lidar)
 
 
 def parse_scenario(doc: dict, source: str = "", default_name: str = "") -> Scenario:
