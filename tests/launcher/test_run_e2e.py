@@ -84,7 +84,11 @@ class SimClock:
 
 @pytest.mark.parametrize("scenario", [name for name, _ in list_scenarios()])
 def test_every_packaged_scenario_reaches_the_goal_without_collision(scenario, tmp_path):
-    code, out, err, log = run(scenario, "--rate", "0", tmp_path=tmp_path)
+    extra = []
+    if scenario == "paper-s1":  # this one's run also takes a parameters file (docs/interfaces.md §8)
+        (tmp_path / "params.yaml").write_text("planner:\n  ros__parameters:\n    iterations: 80\n")
+        extra = ["--params", str(tmp_path / "params.yaml")]
+    code, out, err, log = run(scenario, "--rate", "0", *extra, tmp_path=tmp_path)
     s = summary(out)
     assert code == 0 and s["reached"], (s, err[-2000:])
     assert s["collisions"] == 0
@@ -96,6 +100,10 @@ def test_every_packaged_scenario_reaches_the_goal_without_collision(scenario, tm
         meta = {m.name: m.metadata for m in make_reader(f).iter_metadata()}
     counts = [v for k, v in meta.items() if "count" in k]
     assert counts, f"no counts metadata in {list(meta)}"
+    # the resolved parameters: every section, the file's value where it gave one
+    resolved = meta["wolfnav"]["params"]
+    assert "controller:\n  ros__parameters:\n" in resolved and "radius_m: " in resolved
+    assert ("iterations: 80  #" if extra else "iterations: 100  #") in resolved
 
 
 def _odom_sequence(log):

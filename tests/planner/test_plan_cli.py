@@ -90,3 +90,43 @@ def test_plan_bad_input_exits_2(argv, capsys):
         code = exc.code
     err = capsys.readouterr().err
     assert code == 2 and "Traceback" not in err and err.strip()
+
+
+def _office(tmp_path):
+    """paper-s1's static map as a ROS map_server map (YAML beside its PGM)."""
+    from wolfnav.mapserver.raster import rasterize
+    from wolfnav.mapserver.rosmap import save_map
+    from wolfnav.world.scenario import load_scenario
+
+    return str(save_map(rasterize(load_scenario("paper-s1"), 0.05), tmp_path / "office.yaml"))
+
+
+def test_plan_on_a_ros_map_yaml_with_start_and_goal(tmp_path, capsys):
+    office = _office(tmp_path)
+    code, out, _ = _run(["plan", "--map", office, "--start", "0,0,0.5", "--goal", "10,10", "--json"], capsys)
+    doc = json.loads(out)
+    assert code == 0 and doc["feasible"]
+    assert doc["waypoints"][0] == [0.0, 0.0] and doc["waypoints"][-1] == [10.0, 10.0]
+    # the same map as the scenario's: the same plan as `wolfnav plan paper-s1`
+    _, out2, _ = _run(["plan", "paper-s1", "--json"], capsys)
+    assert doc["waypoints"] == json.loads(out2)["waypoints"]
+
+
+def test_plan_on_a_ros_map_takes_the_robot_radius_from_a_parameters_file(tmp_path, capsys):
+    office = _office(tmp_path)
+    params = tmp_path / "p.yaml"
+    params.write_text("robot:\n  ros__parameters:\n    radius_m: 3.0\n")  # no room anywhere for that disc
+    code, out, _ = _run(["plan", "--map", office, "--start", "0,0", "--goal", "10,10", "--json",
+                         "--params", str(params)], capsys)
+    assert code == 1 and json.loads(out)["reason"] == "start_occupied"
+
+
+@pytest.mark.parametrize("extra, word", [
+    (["--start", "0,0"], "--goal: needed with --map"),
+    (["--start", "0,0", "--goal", "10,10,1"], "--goal: expected X,Y"),
+    (["--start", "0,0", "--goal", "10,10", "--resolution", "0.1"], "--resolution"),
+    (["paper-s1", "--start", "0,0", "--goal", "10,10"], "not both"),
+])
+def test_plan_on_a_ros_map_bad_input_is_one_line(tmp_path, capsys, extra, word):
+    code, _, err = _run(["plan", "--map", _office(tmp_path), *extra], capsys)
+    assert code == 2 and len(err.strip().splitlines()) == 1 and word in err, err
