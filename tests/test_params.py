@@ -175,3 +175,18 @@ def test_an_input_error_from_an_unknown_type_is_not_the_users(tmp_path):
         params.overlay(Odd(), {"x": 1}, "odd")
     with pytest.raises(InputError):
         params.overlay(Odd(), {"y": 1}, "odd")
+
+
+def test_run_with_a_bad_parameters_file_exits_2_before_starting_anything(tmp_path):
+    import subprocess
+
+    from tests.procs import REPO, wolfnav_cmd
+
+    path = _write(tmp_path, "planner:\n  ros__parameters:\n    iterations: many\n")
+    out = subprocess.run(wolfnav_cmd("run", "paper-s1", "--rate", "0", "--params", path, "--record",
+                                     str(tmp_path / "r.mcap")), cwd=REPO, capture_output=True, text=True, timeout=120)
+    lines = out.stderr.strip().splitlines()
+    assert out.returncode == 2 and len(lines) == 1, out.stderr
+    assert lines[0] == (f"wolfnav run: error: {path}: planner.ros__parameters.iterations: "
+                        "expected an integer, got 'many'")
+    assert not (tmp_path / "r.services").exists()  # no service was started, no log written
