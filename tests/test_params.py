@@ -32,6 +32,10 @@ def test_dump_load_dump_gives_the_same_bytes(tmp_path, capsys):
     assert code == 0 and second == first
     for section in params.SECTIONS:
         assert f"\n{section}:\n  ros__parameters:\n" in first
+    import yaml  # a YAML 1.1 reader, as ROS 2's parameter parser is, reads the same values
+    from ruamel.yaml import YAML
+
+    assert yaml.safe_load(first) == YAML(typ="safe", pure=True).load(first)
 
 
 def test_dump_carries_units_and_the_papers_sources(capsys):
