@@ -77,7 +77,7 @@ def main(args: argparse.Namespace) -> int:
     scenario = with_robot(scenario, robot_description(path, scenario))  # the parameters file's robot, if any
     return run_service("sim", args, lambda node: serve(node, Sim(scenario, args.seed), args.rate,
                                                        timeout_s, not args.continue_on_collision,
-                                                       hold_for))
+                                                       hold_for), token=False)
 
 
 def hold_list(text: str) -> tuple[str, ...]:
@@ -96,6 +96,7 @@ def serve(node: Node, sim: Sim, rate: float, lockstep_timeout_s: float = LOCKSTE
     pubs = {key: node.publisher(key) for key in topics.publishes("sim")}
     for key in topics.subscribes("sim"):
         node.subscribe(key)
+    node.declare_alive()  # listening now (plan, goal_pose, cmd_vel)
 
     def publish(msgs: list) -> None:
         for key, msg in msgs:

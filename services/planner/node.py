@@ -56,6 +56,7 @@ def serve(node: Node, handler: PlannerHandler) -> int:
     pubs = {key: node.publisher(key) for key in topics.publishes(SERVICE)}
     for key in topics.subscribes(SERVICE):
         node.subscribe(key)
+    node.declare_alive()  # listening now: whoever waits on the token may publish map, odom, goal
     while not node.stop.is_set():
         event = node.next_event(timeout_s=0.5)
         if event is None:
@@ -72,4 +73,4 @@ def main(args: argparse.Namespace) -> int:
 
     pathcost.warm_up()  # the path-cost kernel's load (~0.4 s) before liveliness, not in the first plan
     guide.warm_up()  # the same for the guide's A*
-    return run_service(SERVICE, args, lambda node: serve(node, handler))
+    return run_service(SERVICE, args, lambda node: serve(node, handler), token=False)
