@@ -49,6 +49,11 @@ class PlannerConfig:
     waypoints: int = param(5, "W, intermediate path nodes (Sec. 7.1)", min=1)
     population: int = param(20, "N, the pack (Sec. 7.1)", min=4)
     iterations: int = param(100, "K, iterations (Sec. 7.1)", min=1)
+    max_evaluations: int = param(0, "budget per plan in cost evaluations, over the restarts too (0: K and the "
+                                    "restarts decide); checked per iteration, so the same seed gives the same plan",
+                                 min=0)
+    budget_ms: float = param(0.0, "wall-clock cap per plan (0: none): the optimizer stops there with its best so "
+                                  "far (guided: at least the guide); never applied in lockstep runs", min=0.0)
     robot_radius_m: float = param(0.2, "the disc footprint (the robot description's radius_m)")
     margin_m: float = param(0.1, "extra clearance on top of the radius: covers the grid's ~res/sqrt(2) error")
     restarts: int = param(2, "extra optimizer runs when the first ends infeasible")
@@ -92,6 +97,12 @@ class PlannerConfig:
         """Least clearance of a start or path point for `planner`: the robot radius for the guided
         planners (the soft zone is paid, not forbidden), radius + margin for the paper's."""
         return self.robot_radius_m if planner in GUIDED else self.inflation_m
+
+
+def plan_budget(config: PlannerConfig, t0: float, spent: int = 0) -> optimizers.Budget:
+    """The budget left to a plan begun at perf_counter t0 that has spent `spent` evaluations."""
+    return optimizers.Budget(config.max_evaluations - spent if config.max_evaluations > 0 else None,
+                             t0 + config.budget_ms / 1e3 if config.budget_ms > 0 else None)
 
 
 @dataclass
@@ -263,8 +274,11 @@ def create_plan(grid: Grid | None, start, goal, planner: str = "gsgwo", seed: in
             init = seeded_pack(init, best.x, config.restart_seed, lower, upper, rng,
                                config.jitter_frac * math.dist(start, goal))
         iterations = config.iterations if attempt == 0 else max(1, round(config.restart_iterations * config.iterations))
+        budget = plan_budget(config, t0, evaluations)
+        if attempt > 0 and budget.spent(evaluations):
+            break  # no budget left for a restart: the best so far is the answer
         res = optimizers.optimize(PLANNERS[planner], cost, lower, upper, config.population, iterations, rng, init,
-                                  config.optimizer_config(planner))
+                                  config.optimizer_config(planner), budget)
         evaluations += res.evaluations
         runs += 1
         if best is None or res.cost < best.cost:
@@ -356,7 +370,7 @@ def guided_plan(grid: Grid | None, start, goal, planner: str, seed: int, config:
     init[:k] = np.clip(rng.uniform(-0.1, 0.1, size=(k, 2 * W)) * half, lower, upper)
     init[0] = np.clip(0.0, lower, upper)
     res = optimizers.optimize(PLANNERS[planner], cost, lower, upper, n, config.iterations, rng, init,
-                              config.optimizer_config(planner))
+                              config.optimizer_config(planner), plan_budget(config, t0))
     # row 0 of the pack is the guide and the optimizer returns the best it evaluated, so P costs at
     # most the guide's cost; post-processing never adds cost. (Infeasible only if the guide were.)
     P = cost.points(res.x)[0]

@@ -7,6 +7,7 @@ replans it would start itself (the lockstep controller asks for them instead, se
 from __future__ import annotations
 
 import argparse
+import logging
 from dataclasses import replace
 
 from wolfnav import topics
@@ -49,6 +50,11 @@ def make_handler(args: argparse.Namespace) -> PlannerHandler:
             raise InputError(f"must be a positive length in m, got {args.robot_radius}", field="--robot-radius")
         radius = args.robot_radius
     config = replace(search_config(args, path), robot_radius_m=radius)
+    if args.lockstep and config.budget_ms > 0:
+        # a wall-clock cap would make the plan depend on the machine's load: lockstep runs stay
+        # deterministic, the evaluation budget (max_evaluations) still applies
+        logging.getLogger("wolfnav.planner").info("lockstep: budget_ms %g ignored", config.budget_ms)
+        config = replace(config, budget_ms=0.0)
     return PlannerHandler(SwarmPlanner(args.planner, config), seed=args.seed, name=SERVICE, lockstep=args.lockstep)
 
 

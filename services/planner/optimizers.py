@@ -11,6 +11,7 @@ Formula numbers are those of Liu et al., Electronics 2025, 14(2), 302 (docs/form
 from __future__ import annotations
 
 import math
+import time
 from dataclasses import dataclass
 from typing import Callable
 
@@ -19,6 +20,23 @@ import numpy as np
 from wolfnav.params import param
 
 BatchCost = Callable[[np.ndarray], np.ndarray]
+
+
+@dataclass(frozen=True)
+class Budget:
+    """Where an optimizer run may stop before its K iterations, checked after each iteration:
+    at `evaluations` cost evaluations (deterministic: the same seed gives the same result) or at
+    the time.perf_counter() `deadline` (a wall-clock cap: the best so far, machine-dependent).
+    None: no such limit."""
+    evaluations: int | None = None
+    deadline: float | None = None
+
+    def spent(self, evaluations: int) -> bool:
+        return ((self.evaluations is not None and evaluations >= self.evaluations)
+                or (self.deadline is not None and time.perf_counter() >= self.deadline))
+
+
+NO_BUDGET = Budget()
 
 
 @dataclass
@@ -226,7 +244,8 @@ def _initial_pack(lower, upper, n, rng, init):
 
 
 def gwo_family(cost: BatchCost, lower, upper, n: int, iterations: int, rng: np.random.Generator,
-               cfg: GSGWOConfig = GSGWOConfig(), init: np.ndarray | None = None, name: str = "gsgwo") -> OptResult:
+               cfg: GSGWOConfig = GSGWOConfig(), init: np.ndarray | None = None, name: str = "gsgwo",
+               budget: Budget = NO_BUDGET) -> OptResult:
     """GWO with any subset of the three GSGWO improvements (Sec. 2 and 3).
 
     Each iteration k = 0 .. K-1: a(k) (linear, or (8)); every wolf moves by (1)-(7) around the
@@ -321,6 +340,9 @@ def gwo_family(cost: BatchCost, lower, upper, n: int, iterations: int, rng: np.r
             chosen = np.argsort(pool_f, kind="stable")[:3]
         leaders, leader_f = pool_x[chosen].copy(), pool_f[chosen].copy()
         curve[k] = best_f
+        if budget.spent(evaluations):
+            curve = curve[:k + 1]
+            break
     return OptResult(best_x, best_f, curve, evaluations, name)
 
 
@@ -351,7 +373,7 @@ class PSOConfig:
 
 
 def pso(cost: BatchCost, lower, upper, n: int, iterations: int, rng: np.random.Generator,
-        init: np.ndarray | None = None, cfg: PSOConfig = PSOConfig()) -> OptResult:
+        init: np.ndarray | None = None, cfg: PSOConfig = PSOConfig(), budget: Budget = NO_BUDGET) -> OptResult:
     """v <- w v + c1 r1 (pbest - x) + c2 r2 (gbest - x), |v| <= v_max; x <- clip(x + v).
 
     Velocities start uniform in [-v_max, v_max]; r1, r2 uniform per particle and dimension.
@@ -380,18 +402,22 @@ def pso(cost: BatchCost, lower, upper, n: int, iterations: int, rng: np.random.G
         if pbest_f[g] < gbest_f:
             gbest, gbest_f = pbest[g].copy(), float(pbest_f[g])
         curve[k] = gbest_f
+        if budget.spent(evaluations):
+            curve = curve[:k + 1]
+            break
     return OptResult(gbest, gbest_f, curve, evaluations, "pso")
 
 
 def optimize(name: str, cost: BatchCost, lower, upper, n: int, iterations: int, rng: np.random.Generator,
-             init: np.ndarray | None = None, cfg: GSGWOConfig | PSOConfig | None = None) -> OptResult:
+             init: np.ndarray | None = None, cfg: GSGWOConfig | PSOConfig | None = None,
+             budget: Budget = NO_BUDGET) -> OptResult:
     """Run the optimizer called `name` (one of OPTIMIZERS), with `cfg` instead of its own
-    configuration when given (a parameters file's `gsgwo` or `pso`)."""
+    configuration when given (a parameters file's `gsgwo` or `pso`), stopping early at `budget`."""
     if name == "pso":
-        return pso(cost, lower, upper, n, iterations, rng, init, cfg or PSOConfig())
+        return pso(cost, lower, upper, n, iterations, rng, init, cfg or PSOConfig(), budget)
     if name not in VARIANTS:
         raise ValueError(f"unknown optimizer {name!r}; choose from {', '.join(OPTIMIZERS)}")
-    return gwo_family(cost, lower, upper, n, iterations, rng, cfg or VARIANTS[name], init, name)
+    return gwo_family(cost, lower, upper, n, iterations, rng, cfg or VARIANTS[name], init, name, budget)
 
 
 OPTIMIZERS = (*VARIANTS, "pso")

@@ -35,21 +35,27 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def add_search_arguments(p: argparse.ArgumentParser) -> None:
-    """W, N and K, over the parameters file's planner section (shared with `wolfnav planner`)."""
+    """W, N, K and the budgets, over the parameters file's planner section (shared with `wolfnav planner`)."""
     p.add_argument("--waypoints", type=int, metavar="W", help="intermediate path nodes (default 5)")
     p.add_argument("--population", type=int, metavar="N", help="pack size (default 20)")
     p.add_argument("--iterations", type=int, metavar="K", help="iterations (default 100)")
+    p.add_argument("--max-evaluations", type=int, metavar="E",
+                   help="budget per plan in cost evaluations (default 0: K and the restarts decide)")
+    p.add_argument("--budget-ms", type=float, metavar="MS",
+                   help="wall-clock cap per plan: the best so far at MS (default 0: none; ignored in lockstep)")
 
 
 def search_config(args: argparse.Namespace, params_file: str | None) -> PlannerConfig:
-    """PlannerConfig: the defaults, the file's planner section, then --waypoints/--population/--iterations."""
+    """PlannerConfig: the defaults, the file's planner section, then --waypoints/--population/--iterations
+    and the budgets (--max-evaluations, --budget-ms)."""
     config = load_section(params_file, "planner", PlannerConfig(), PARAMS_SKIP)
-    for name, low in (("waypoints", 1), ("population", 4), ("iterations", 1)):
-        value = getattr(args, name)
+    for name, low in (("waypoints", 1), ("population", 4), ("iterations", 1), ("max_evaluations", 0),
+                      ("budget_ms", 0.0)):
+        value = getattr(args, name, None)
         if value is None:
             continue
-        if value < low:
-            raise InputError(f"must be >= {low}, got {value}", field=f"--{name}")
+        if not (math.isfinite(value) and value >= low):
+            raise InputError(f"must be >= {low}, got {value}", field="--" + name.replace("_", "-"))
         config = replace(config, **{name: value})
     return config
 
@@ -110,6 +116,7 @@ def result_json(result: PlanResult, raw: bool = False, load_ms: float | None = N
         "time_ms": round(float(result.time_ms), 2),
         "planner": result.planner,
         "seed": int(result.seed),
+        "evaluations": int(result.evaluations),
     }
     if load_ms is not None:
         doc["load_ms"] = round(float(load_ms), 2)

@@ -203,3 +203,24 @@ def test_30m_map_with_60_obstacles_gets_a_feasible_plan_and_same_seed_same_plan(
     cost = PathCost(clearance_field(grid), start, goal, 0.2, soft=soft_costs(grid, inflation))
     guide = guide_path(grid, start, goal, inflation, cost)
     assert cost.cost_of_points(a.post_waypoints[None])[0] <= cost.cost_of_points(guide[None])[0] + 1e-9
+
+
+def test_an_evaluation_budget_stops_the_plan_there_and_the_same_seed_gives_the_same_plan(scenario_factory):
+    # issue 13: a budget in evaluations keeps plans reproducible (a wall-clock cap cannot)
+    grid = rasterize(scenario_factory([dict(kind="circle", center=(5.0, 5.0), radius_m=1.0)]), 0.05)
+    full = create_plan(grid, (1.0, 1.0), (9.0, 9.0), "gsgwo", seed=4)
+    cap = 20 * 30  # N x 30 iterations, well below K = 100
+    a, b = (create_plan(grid, (1.0, 1.0), (9.0, 9.0), "gsgwo", seed=4, config=PlannerConfig(max_evaluations=cap))
+            for _ in range(2))
+    assert a.feasible and a.evaluations < full.evaluations and a.evaluations <= cap + 2 * 20
+    assert np.array_equal(a.waypoints, b.waypoints) and a.evaluations == b.evaluations
+    assert len(a.curve) < len(full.curve)
+
+
+@pytest.mark.parametrize("planner", ["gsgwo", "gsgwo-guided", "pso"])
+def test_a_wall_clock_cap_returns_the_best_so_far(scenario_factory, planner):
+    grid = rasterize(scenario_factory([dict(kind="circle", center=(5.0, 5.0), radius_m=1.0)]), 0.05)
+    # a cap already passed: one iteration, then the best so far (guided: at least the guide)
+    res = create_plan(grid, (1.0, 1.0), (9.0, 9.0), planner, seed=1,
+                      config=PlannerConfig(budget_ms=1e-6, iterations=10_000))
+    assert res.feasible and len(res.curve) == 1

@@ -5,7 +5,7 @@ import pytest
 
 from wolfnav.cli import main
 
-KEYS = {"waypoints", "length_m", "feasible", "fitness", "time_ms", "planner", "seed", "load_ms"}
+KEYS = {"waypoints", "length_m", "feasible", "fitness", "time_ms", "planner", "seed", "load_ms", "evaluations"}
 
 WALLED = """
 name = "walled"
@@ -38,6 +38,13 @@ def test_plan_json_keys_and_values(capsys):
     raw = json.loads(raw_out)
     assert raw_code == 0 and raw["planner"] == "pso" and len(raw["waypoints"]) == 7  # start, 5, goal
     assert raw["length_m"] == pytest.approx(raw["fitness"], abs=1e-3)
+
+
+def test_plan_evaluation_budget_is_reported_and_reproducible(capsys):
+    # paper-s1 at seed 0 spends 3283 evaluations unbounded (a first run and a restart)
+    runs = [json.loads(_run(["plan", "paper-s1", "--json", "--max-evaluations", "2000"], capsys)[1]) for _ in range(2)]
+    assert runs[0]["feasible"] and runs[0]["evaluations"] <= 2000 + 2 * 20  # checked per iteration
+    assert runs[0]["waypoints"] == runs[1]["waypoints"]
 
 
 def test_plan_human_output(capsys):
@@ -82,6 +89,8 @@ def test_plan_json_through_a_door_of_2r_plus_10cm_not_2r_minus_5cm(tmp_path, cap
     ["plan", "paper-s1", "--iterations", "0"],
     ["plan", "paper-s1", "--resolution", "-1"],
     ["plan", "paper-s1", "--planner", "astar"],
+    ["plan", "paper-s1", "--budget-ms", "-5"],
+    ["plan", "paper-s1", "--max-evaluations", "-1"],
 ])
 def test_plan_bad_input_exits_2(argv, capsys):
     try:
