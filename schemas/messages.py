@@ -36,6 +36,9 @@ Marker = msg_class("visualization_msgs/msg/Marker")
 MarkerArray = msg_class("visualization_msgs/msg/MarkerArray")
 MeshFile = msg_class("visualization_msgs/msg/MeshFile")
 Log = msg_class("rcl_interfaces/msg/Log")
+Transform = msg_class("geometry_msgs/msg/Transform")
+TransformStamped = msg_class("geometry_msgs/msg/TransformStamped")
+TFMessage = msg_class("tf2_msgs/msg/TFMessage")
 
 _ZERO36 = np.zeros(36, dtype=np.float64)
 
@@ -108,10 +111,43 @@ def odom_state(msg: "Odometry") -> tuple[float, float, float, float, float]:
 
 
 def twist_stamped(t_s: float, v: float, w: float, frame_id: str = "base_link") -> "TwistStamped":
-    return TwistStamped(
-        header=header(t_s, frame_id),
-        twist=Twist(linear=Vector3(x=float(v), y=0.0, z=0.0), angular=Vector3(x=0.0, y=0.0, z=float(w))),
+    return TwistStamped(header=header(t_s, frame_id), twist=twist(v, w))
+
+
+def twist(v: float, w: float) -> "Twist":
+    """A plain geometry_msgs/Twist (cmd_vel with --cmd-vel-type twist): no header, no stamp."""
+    return Twist(linear=Vector3(x=float(v), y=0.0, z=0.0), angular=Vector3(x=0.0, y=0.0, z=float(w)))
+
+
+def stamped_twist(tw: "Twist", stamp_ns: int, frame_id: str = "base_link") -> "TwistStamped":
+    """A Twist with a header stamped `stamp_ns` (a plain Twist cmd_vel given the sim time it came at)."""
+    stamp = Time(sec=stamp_ns // 1_000_000_000, nanosec=stamp_ns % 1_000_000_000)
+    return TwistStamped(header=Header(stamp=stamp, frame_id=frame_id), twist=tw)
+
+
+def twist_of(msg) -> "Twist":
+    """The Twist of a cmd_vel of either type (a TwistStamped's, or the Twist itself)."""
+    return getattr(msg, "twist", msg)
+
+
+# --- transforms (tf, tf_static) ---------------------------------------------------------------
+
+def transform_stamped(t_s: float, parent: str, child: str, x: float, y: float, yaw: float) -> "TransformStamped":
+    """parent -> child in the plane: the child's origin at (x, y) in parent, turned by yaw."""
+    return TransformStamped(
+        header=header(t_s, parent), child_frame_id=child,
+        transform=Transform(translation=Vector3(x=float(x), y=float(y), z=0.0), rotation=yaw_quaternion(float(yaw))),
     )
+
+
+def tf_message(transforms: list) -> "TFMessage":
+    return TFMessage(transforms=list(transforms))
+
+
+def transform_xyyaw(tf) -> tuple[float, float, float]:
+    """(x, y, yaw) of a TransformStamped (or Transform)."""
+    tr = getattr(tf, "transform", tf)
+    return tr.translation.x, tr.translation.y, quaternion_yaw(tr.rotation)
 
 
 # --- scans ------------------------------------------------------------------------------------

@@ -17,10 +17,22 @@ class Topic:
     subscribers: frozenset[str]
     latched: bool = False
     note: str = ""
+    alt_types: tuple[str, ...] = ()  # other types the key may carry, chosen by a setting (cmd_vel)
+
+    @property
+    def types(self) -> tuple[str, ...]:
+        """Every type the key may carry, the default first."""
+        return (self.type, *self.alt_types)
 
 
-def _t(key, type_, pubs, subs, latched=False, note=""):
-    return Topic(key, type_, frozenset(pubs.split()), frozenset(subs.split()), latched, note)
+def _t(key, type_, pubs, subs, latched=False, note="", alt_types=()):
+    return Topic(key, type_, frozenset(pubs.split()), frozenset(subs.split()), latched, note, tuple(alt_types))
+
+
+TWIST_STAMPED = "geometry_msgs/msg/TwistStamped"
+TWIST = "geometry_msgs/msg/Twist"
+# `--cmd-vel-type` (as Nav2's enable_stamped_cmd_vel): the word and the type cmd_vel then carries.
+CMD_VEL_TYPES = {"twist_stamped": TWIST_STAMPED, "twist": TWIST}
 
 
 # "recorder" and "viz" subscribe to everything through "**"; they are listed where they use a key.
@@ -29,8 +41,12 @@ TOPICS: dict[str, Topic] = {t.key: t for t in (
     _t("odom", "nav_msgs/msg/Odometry", "sim replay", "planner controller launcher viz",
        note="ground truth pose, frame odom, child base_link"),
     _t("scan", "sensor_msgs/msg/LaserScan", "sim replay", "controller viz"),
-    _t("cmd_vel", "geometry_msgs/msg/TwistStamped", "controller replay", "sim viz",
-       note="stamp = the scan it answers"),
+    _t("cmd_vel", TWIST_STAMPED, "controller replay", "sim viz",
+       note="stamp = the scan it answers; a plain Twist with --cmd-vel-type twist", alt_types=(TWIST,)),
+    _t("tf", "tf2_msgs/msg/TFMessage", "sim replay", "viz",
+       note="odom -> base_link at the odom rate, the odom pose"),
+    _t("tf_static", "tf2_msgs/msg/TFMessage", "sim replay", "viz", latched=True,
+       note="base_link -> laser, the lidar's mount"),
     _t("map", "nav_msgs/msg/OccupancyGrid", "mapserver replay", "planner viz", latched=True),
     _t("goal_pose", "geometry_msgs/msg/PoseStamped", "launcher replay goal", "planner controller sim viz", latched=True),
     _t("plan", "nav_msgs/msg/Path", "planner replay", "controller sim launcher viz", latched=True),
@@ -65,5 +81,6 @@ def subscribes(service: str) -> list[str]:
     return [k for k, t in TOPICS.items() if service in t.subscribers]
 
 
-def type_of(key: str) -> str:
-    return topic(key).type
+def type_of(key: str, cmd_vel_type: str = "twist_stamped") -> str:
+    """The type `key` carries; for cmd_vel the one `cmd_vel_type` (a CMD_VEL_TYPES word) names."""
+    return CMD_VEL_TYPES[cmd_vel_type] if key == "cmd_vel" else topic(key).type

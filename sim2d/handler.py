@@ -13,7 +13,9 @@ tests drive this class directly. Every stamp is sim time.
 
 What is published at sim time t = steps · 0.01 s, in this order:
     rosout         a collision that began in the step just run (warning)
+    tf_static      once, with the first messages (latched): base_link -> laser, the lidar's mount
     clock, odom    every odom_period_s (50 Hz), and at every scan instant
+    tf             with every odom: odom -> base_link, the odom's pose and stamp
     sim/obstacles  every obstacles_period_s (10 Hz)
     scan           every lidar period (10 Hz by default): the control tick
     sim/status     with every scan
@@ -25,6 +27,10 @@ holds its stamp, and the tick closes on the first cmd_vel whose header stamp equ
 command is applied at the tick's time), or on `lockstep_timeout()` (a miss; the base then runs on
 its last command under the watchdog, as if none came). A cmd_vel with any other stamp is applied
 at once, as at real time, but closes nothing: a late answer never releases a later tick.
+A plain Twist (`--cmd-vel-type twist`) carries no stamp: it closes the open tick whatever it
+answers, which is why the controller sends each scan's Twist once (services/controller/node.py);
+a Twist that came before time started answered scan(0), the only scan an idle sim sends, so tick 0
+then opens already answered.
 """
 from __future__ import annotations
 
@@ -74,6 +80,8 @@ class SimHandler:
         self._collisions_seen = 0
         self._scan_cache: tuple[int, np.ndarray] | None = None
         self._markers: ObstacleMarkers | None = None  # built on first use: it reads the codec
+        self._static_sent = False
+        self._early_twist = False  # a Twist came before start(): it answered scan(0)
 
     # --- inputs -------------------------------------------------------------------------------
     def on_message(self, key: str, msg) -> list:
@@ -87,10 +95,15 @@ class SimHandler:
         return []
 
     def on_cmd_vel(self, msg) -> bool:
-        """Apply a TwistStamped at the current sim time; True if it closed the open lockstep tick."""
+        """Apply a TwistStamped or a Twist at the current sim time; True if it closed the open
+        lockstep tick (a TwistStamped of the tick's stamp, or any Twist: it has no stamp)."""
         self.commands += 1
-        self.sim.set_command(msg.twist.linear.x, msg.twist.angular.z)
-        if self._awaiting_ns is not None and m.to_ns(msg.header.stamp) == self._awaiting_ns:
+        tw = m.twist_of(msg)
+        self.sim.set_command(tw.linear.x, tw.angular.z)
+        stamp = getattr(msg, "header", None)
+        if stamp is None and not self.started:
+            self._early_twist = True
+        if self._awaiting_ns is not None and (stamp is None or m.to_ns(stamp.stamp) == self._awaiting_ns):
             self.awaiting = self._awaiting_ns = None
             return True
         return False
@@ -144,7 +157,10 @@ class SimHandler:
         if not self.ready:
             raise RuntimeError("lockstep time starts only once a plan exists")
         self.started = True
-        return self._instant(odom=True, scan=True, obstacles=True)
+        out = self._instant(odom=True, scan=True, obstacles=True)
+        if self._early_twist:
+            self.awaiting = self._awaiting_ns = None
+        return out
 
     def step(self) -> list:
         """One physics step, then what is due at the new instant (see the module docstring)."""
@@ -172,8 +188,11 @@ class SimHandler:
     def _instant(self, odom: bool, scan: bool, obstacles: bool) -> list:
         t = self.sim.t
         out = []
+        if not self._static_sent:
+            self._static_sent = True
+            out.append(("tf_static", self.tf_static_msg()))
         if odom:
-            out += [("clock", m.clock(t)), ("odom", self.odom_msg())]
+            out += [("clock", m.clock(t)), ("odom", self.odom_msg()), ("tf", self.tf_msg())]
         if obstacles:
             out.append(("sim/obstacles", self.obstacles_msg()))
         if scan:
@@ -187,6 +206,17 @@ class SimHandler:
         x, y, th = self.sim.pose
         v, w = self.sim.velocity
         return m.odometry(self.sim.t, x, y, th, v, w)
+
+    def tf_msg(self):
+        """odom -> base_link: the pose odom reports, at its stamp (what RViz and Nav2 place frames by)."""
+        x, y, th = self.sim.pose
+        return m.tf_message([m.transform_stamped(self.sim.t, "odom", "base_link", x, y, th)])
+
+    def tf_static_msg(self):
+        """base_link -> laser, the lidar's mount on the base (identity: the sim's lidar sits at the
+        centre facing forward, unless the scenario's lidar says otherwise)."""
+        x, y, yaw = lidar_mount(self.sim.scenario.lidar)
+        return m.tf_message([m.transform_stamped(self.sim.t, "base_link", "laser", x, y, yaw)])
 
     def scan_ranges(self) -> np.ndarray:
         """The ranges at the current step, computed once (lidar noise draws stay one per step,
@@ -225,6 +255,12 @@ class SimHandler:
             watchdog_active=sim.base.watchdog_active(sim.t),
             running=self.running,
         )
+
+
+def lidar_mount(lidar) -> tuple[float, float, float]:
+    """(x, y, yaw) of the lidar on the base; a lidar without a `pose` is at the centre, forward."""
+    pose = getattr(lidar, "pose", None)
+    return (0.0, 0.0, 0.0) if pose is None else tuple(float(v) for v in pose)
 
 
 def _what(other: int | str) -> str:

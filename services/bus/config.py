@@ -11,6 +11,12 @@ Environment (each optional; lists are comma-separated):
     WOLFNAV_NAMESPACE     key prefix, e.g. robot1
     WOLFNAV_ZENOH_CONFIG  a zenoh JSON5 config file (TLS, access control, ...)
     WOLFNAV_MODE          peer | client | router
+    WOLFNAV_CMD_VEL_TYPE  twist_stamped | twist: the type cmd_vel carries (see below)
+
+`--cmd-vel-type` is a bus option because it says what the bus carries, as Nav2's
+enable_stamped_cmd_vel does: geometry_msgs/TwistStamped (default, Jazzy's) or a plain
+geometry_msgs/Twist (many bases, Humble). Every service that publishes or subscribes cmd_vel
+reads it through its Node, so all of them agree when they are given the same value.
 """
 from __future__ import annotations
 
@@ -22,6 +28,7 @@ from dataclasses import dataclass, field
 import zenoh
 
 from wolfnav.errors import InputError
+from wolfnav.topics import CMD_VEL_TYPES
 
 DEFAULT_ROUTER = "tcp/127.0.0.1:7447"
 DEFAULT_LISTEN = "tcp/127.0.0.1:0"
@@ -34,6 +41,7 @@ class BusOptions:
     namespace: str = ""
     zenoh_config: str = ""
     mode: str = ""
+    cmd_vel_type: str = "twist_stamped"  # a CMD_VEL_TYPES word
 
     @classmethod
     def from_args(cls, args: argparse.Namespace | None = None, env: dict | None = None) -> "BusOptions":
@@ -55,6 +63,7 @@ class BusOptions:
             namespace=pick("namespace", "WOLFNAV_NAMESPACE").strip("/"),
             zenoh_config=pick("zenoh_config", "WOLFNAV_ZENOH_CONFIG"),
             mode=pick("mode", "WOLFNAV_MODE"),
+            cmd_vel_type=pick("cmd_vel_type", "WOLFNAV_CMD_VEL_TYPE") or "twist_stamped",
         )
         opts.validate()
         return opts
@@ -68,6 +77,9 @@ class BusOptions:
                                  field="--connect/--listen")
         if self.namespace and any(c in self.namespace for c in "*$?#"):
             raise InputError(f"namespace {self.namespace!r} may not contain * $ ? #", field="--namespace")
+        if self.cmd_vel_type not in CMD_VEL_TYPES:
+            raise InputError(f"must be {' or '.join(CMD_VEL_TYPES)}, not {self.cmd_vel_type!r}",
+                             field="--cmd-vel-type")
         if self.zenoh_config and not os.path.isfile(self.zenoh_config):
             raise InputError("no such file", source=self.zenoh_config, field="--zenoh-config")
 
@@ -84,6 +96,8 @@ class BusOptions:
             env["WOLFNAV_ZENOH_CONFIG"] = self.zenoh_config
         if self.mode:
             env["WOLFNAV_MODE"] = self.mode
+        if self.cmd_vel_type != "twist_stamped":
+            env["WOLFNAV_CMD_VEL_TYPE"] = self.cmd_vel_type
         return env
 
     def zenoh_config_object(self, default_mode: str = "peer") -> zenoh.Config:
@@ -122,3 +136,6 @@ def add_bus_arguments(p: argparse.ArgumentParser) -> None:
     g.add_argument("--namespace", metavar="NS", help="key prefix, e.g. robot1 (keys become robot1/cmd_vel)")
     g.add_argument("--zenoh-config", metavar="FILE", help="a zenoh JSON5 config (TLS, access control, ...)")
     g.add_argument("--mode", choices=["peer", "client", "router"], help="zenoh session mode (default peer)")
+    g.add_argument("--cmd-vel-type", choices=list(CMD_VEL_TYPES), metavar="TYPE",
+                   help="what cmd_vel carries: twist_stamped (geometry_msgs/TwistStamped, default, as Nav2 "
+                        "on Jazzy) or twist (a plain geometry_msgs/Twist, as many bases and Humble)")

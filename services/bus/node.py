@@ -14,6 +14,11 @@ A service loop hands each event to its handler inside `with node.guard(event.key
 exception from the handler for one message (a bug, or input no check foresaw) is logged with the
 key and the traceback (at most once a second per key), counted in `node.handler_errors[key]`, and
 that message dropped: the loop goes on with the next one.
+
+A key that may carry one of several types (cmd_vel: TwistStamped or Twist, `--cmd-vel-type`) is
+typed by the node's BusOptions. A payload of the other type is dropped like any bad payload, and
+said once in one plain line (both services need the same --cmd-vel-type), since a
+mismatch drops every command rather than one.
 """
 from __future__ import annotations
 
@@ -114,6 +119,11 @@ class Node:
         self.session = zenoh.open(self.options.zenoh_config_object(default_mode))
         self._token = self.session.liveliness().declare_token(alive_key(service, self.namespace)) if token else None
         self._closed = False
+        self._told_other_type: set[str] = set()
+
+    def key_type(self, key: str) -> str:
+        """The type `key` carries on this bus (cmd_vel: as --cmd-vel-type says)."""
+        return topics.type_of(key, self.options.cmd_vel_type)
 
     def wait_stopped(self, poll_s: float = 0.2) -> None:
         """Block until `stop` is set (SIGINT/SIGTERM or close()).
@@ -150,7 +160,7 @@ class Node:
         else:
             pub = self.session.declare_publisher(full)
         self._entities.append(pub)
-        return TypedPublisher(self, key, pub, t.type)
+        return TypedPublisher(self, key, pub, self.key_type(key))
 
     def raw_publisher(self, key: str, latched: bool = False, express: bool = False, block: bool = False):
         """An untyped publisher for any key (replay of unknown keys, garbage tests). block: wait for
@@ -169,14 +179,19 @@ class Node:
     def subscribe(self, key: str, callback: Callable[[Event], None] | None = None) -> None:
         """Decode `key` with its table type; events go to `callback` (in zenoh's thread) or the queue."""
         t = self._check(key, "subscribe")
+        typename = self.key_type(key)
+        others = [o for o in t.types if o != typename]
         deliver = callback or self._enqueue
 
         def on_sample(sample: zenoh.Sample) -> None:
             now = time.monotonic_ns()
+            data = sample.payload.to_bytes()
             try:
-                msg = validate.decode(t.type, sample.payload.to_bytes())
+                msg = validate.decode(typename, data)
             except codec.DecodeError as exc:
                 self.note_dropped(key, "a bad payload", str(exc))
+                if others:
+                    self._tell_other_type(key, typename, others, data)
                 return
             self.received[key] += 1
             try:
@@ -202,6 +217,22 @@ class Node:
                 self._warn("raw#cb", f"{self.service}: raw callback raised:\n" + _tb())
 
         self._declare(self.full_key(keyexpr), on_sample, history=history)
+
+    def _tell_other_type(self, key: str, typename: str, others: list[str], data: bytes) -> None:
+        """Once per key: the dropped payload is the key's other type (a --cmd-vel-type mismatch)."""
+        if key in self._told_other_type:
+            return
+        for other in others:
+            try:
+                codec.decode(other, data, check_finite=False)
+            except codec.DecodeError:
+                continue
+            self._told_other_type.add(key)
+            word = {v: k for k, v in topics.CMD_VEL_TYPES.items()}
+            log.warning("%s: %r carries %s but this service takes %s (--cmd-vel-type %s): every such message "
+                        "is dropped; give the publisher and this service the same --cmd-vel-type",
+                        self.service, key, other, typename, word.get(typename, typename))
+            return
 
     def _declare(self, full: str, on_sample, history: bool) -> None:
         if history:

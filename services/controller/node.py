@@ -14,6 +14,11 @@ the newest is kept, an older one could only be answered too late):
   up to NEW_PLAN_WAIT_S for a later one (below the sim's tick timeout, so the tick is answered).
 A scan is dropped (counted in node.dropped["scan#superseded"]) when a newer one is already queued:
 a controller that fell behind (stopped, starved of CPU) answers the newest scan only.
+
+cmd_vel goes out as the bus's --cmd-vel-type says: the handler's TwistStamped, or its plain Twist.
+A Twist has no stamp, so a lockstep sim takes any Twist as the answer to its open tick; the node
+therefore sends one Twist per scan stamp (the handler answers a republished t = 0 scan again, which
+as a Twist would close the sim's next tick with the last one's command).
 """
 from __future__ import annotations
 
@@ -107,9 +112,16 @@ def serve(node: Node, handler: ControllerHandler, odom_wait_s: float | None = No
     pubs = {key: node.publisher(key) for key in topics.publishes(SERVICE)}
     for key in topics.subscribes(SERVICE):
         node.subscribe(key)
+    plain = pubs["cmd_vel"].typename == topics.TWIST
+    last_twist_ns = [None]  # stamp of the last scan answered with a Twist
 
     def publish(msgs) -> None:
         for key, msg in msgs:
+            if key == "cmd_vel" and plain:
+                ns = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
+                if ns == last_twist_ns[0]:
+                    continue
+                last_twist_ns[0], msg = ns, msg.twist
             pubs[key].put(msg)
 
     later: deque[Event] = deque(maxlen=LATER_SCANS)  # scans that arrived while an earlier one waited

@@ -33,6 +33,7 @@ from wolfnav.launcher.graph import NodeSpec, RobotSpec, load_graph, resolve_grap
 from wolfnav.launcher.monitor import RunMonitor
 from wolfnav.launcher.supervisor import ServiceProcess, stop_all
 from wolfnav.netutil import free_port
+from wolfnav.topics import CMD_VEL_TYPES
 
 STARTUP_TIMEOUT_S = 60.0  # wall seconds for every service to show its liveliness token
 STALL_TIMEOUT_S = 30.0  # wall seconds without sim/status before the run counts as stalled
@@ -59,6 +60,10 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--continue-on-collision", action="store_true", help="a collision does not end the run")
     add_variant_arguments(p)
     p.add_argument("--namespace", default="", metavar="NS", help="key prefix for every service")
+    p.add_argument("--cmd-vel-type", choices=list(CMD_VEL_TYPES), metavar="TYPE",
+                   help="what cmd_vel carries, for every service that publishes, takes or records it: "
+                        "twist_stamped (default $WOLFNAV_CMD_VEL_TYPE, else twist_stamped, as Nav2 on Jazzy) "
+                        "or twist (a plain Twist, as many bases)")
     p.add_argument("--zenoh-config", metavar="FILE",
                    help="zenoh JSON5 config (TLS, access control) for the launcher's router and every service "
                         "(default $WOLFNAV_ZENOH_CONFIG); the services then connect as clients to the router")
@@ -173,6 +178,8 @@ def main(args: argparse.Namespace) -> int:
     zenoh_config = args.zenoh_config or os.environ.get("WOLFNAV_ZENOH_CONFIG", "")
     if zenoh_config:
         BusOptions(zenoh_config=zenoh_config).validate()
+    cmd_vel_type = args.cmd_vel_type or os.environ.get("WOLFNAV_CMD_VEL_TYPE") or "twist_stamped"
+    BusOptions(cmd_vel_type=cmd_vel_type).validate()
     log = setup_logging("launcher")
     logging.getLogger("wolfnav.bus").setLevel(logging.ERROR)
 
@@ -188,7 +195,10 @@ def main(args: argparse.Namespace) -> int:
     robot_specs, nodes = graph.instantiate(graph_variables(args, scenario, scenario_ref, record, viz_file))
 
     endpoint, named_in_config = _bus_endpoint(zenoh_config)
-    env = dict(os.environ, WOLFNAV_CONNECT=endpoint, WOLFNAV_LISTEN="tcp/127.0.0.1:0", PYTHONUNBUFFERED="1")
+    # Bus options reach every node through WOLFNAV_* variables, whatever its graph's args say:
+    # --cmd-vel-type too, so that every service that publishes, takes or records cmd_vel agrees.
+    env = dict(os.environ, WOLFNAV_CONNECT=endpoint, WOLFNAV_LISTEN="tcp/127.0.0.1:0", PYTHONUNBUFFERED="1",
+               WOLFNAV_CMD_VEL_TYPE=cmd_vel_type)
     env.pop("WOLFNAV_ZENOH_CONFIG", None)
     env.pop("WOLFNAV_MODE", None)
     if zenoh_config:

@@ -41,9 +41,8 @@ from mcap.stream_reader import StreamReader, breakup_chunk
 from wolfnav.schemas import codec, validate
 from wolfnav.schemas import messages as msgs
 from wolfnav.errors import InputError
+from wolfnav import topics
 from wolfnav.recorder.writer import COUNTS_NAME, META_NAME, header_stamp_ns, key_of, sidecar_path
-
-TWIST = "geometry_msgs/msg/Twist"
 
 MAGIC = b"\x89MCAP0\r\n"
 
@@ -121,8 +120,8 @@ class Log:
                 continue
             if m.key in ("clock", "odom") and m.stamp_ns is not None:
                 sim_ns = m.stamp_ns
-            if m.type == TWIST:
-                msg = msgs.TwistStamped(header=msgs.header(sim_ns * 1e-9, "base_link"), twist=msg)
+            if m.type == topics.TWIST:
+                msg = msgs.stamped_twist(msg, sim_ns)
             yield m, msg
 
     def rejected(self) -> Counter[str]:

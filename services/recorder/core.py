@@ -5,7 +5,7 @@
     rec.tick(now_ns)                             # closes the chunk once flush_period_s has passed
     rec.finish()                                 # counts into the file's metadata, summary, index
 
-A payload whose key has a known ROS type (writer.key_type) is checked with the codec (structure
+A payload whose key has a known ROS type (LogWriter.key_type) is checked with the codec (structure
 only: NaN/inf are recorded as sent); one that does not decode, or whose key has no known type,
 goes into the sidecar file beside the recording, so every channel keeps a schema and the bag
 stays readable by every ros2 tool. Nothing is dropped; `undecoded/<key>` counts what went aside.
@@ -15,7 +15,7 @@ from __future__ import annotations
 from collections import Counter
 
 from wolfnav.schemas import codec
-from wolfnav.recorder.writer import LogWriter, key_type
+from wolfnav.recorder.writer import LogWriter
 
 
 class Recorder:
@@ -30,7 +30,7 @@ class Recorder:
         self._dirty = False
 
     def on_message(self, key: str, payload: bytes, log_time_ns: int) -> None:
-        typename = key_type(key)
+        typename = self.writer.key_type(key)
         reason = "no known ROS type for this key" if typename is None else ""
         if self.validate and typename is not None:
             try:

@@ -55,7 +55,9 @@ def record(node: Node, path: str, flush_s: float, meta: dict[str, str]) -> int:
     wall_minus_mono = time.time_ns() - time.monotonic_ns()  # log_time: wall clock at arrival
     inbox: "queue.SimpleQueue[tuple[str, bytes, int]]" = queue.SimpleQueue()
     try:
-        writer = LogWriter(path, node.namespace, {"recorder.start_ns": str(time.time_ns()), **meta})
+        writer = LogWriter(path, node.namespace,
+                           {"recorder.start_ns": str(time.time_ns()), "cmd_vel_type": node.options.cmd_vel_type, **meta},
+                           types={"cmd_vel": node.key_type("cmd_vel")})
     except OSError as exc:
         raise InputError(exc.strerror or str(exc), source=path, field="--output") from None
     rec = Recorder(writer, flush_s)

@@ -15,8 +15,9 @@
   its type, goes byte for byte into the sidecar `<mcap stem>.undecoded.jsonl` beside the MCAP
   (one JSON object a line: key, log_time_ns, reason, payload_b64), counted in the metadata,
   because rosbag2's reader refuses a whole file over one schemaless channel;
-- keys outside our table whose ROS type is conventional (`tf`, `tf_static` from a robot) are
-  recorded with their type (FOREIGN_TYPES);
+- `tf` and `tf_static` are table keys (the sim's, or a robot's own), recorded with their type
+  and the QoS tf2's broadcasters offer (depth 100; latched depth 1);
+- cmd_vel is recorded as the type the bus carries (the recorder's --cmd-vel-type, `types`);
 - the bag folder: `-o NAME.mcap` writes the MCAP at NAME.mcap (what every wolfnav command and
   the launcher name) and the rosbag2 folder NAME/ holding `metadata.yaml` and NAME_0.mcap, a
   hard link to the same bytes; `-o NAME` (no suffix) writes only the folder, as
@@ -47,28 +48,23 @@ META_NAME = "wolfnav"  # metadata record: namespace, recorder options, anything 
 COUNTS_NAME = "wolfnav/counts"  # metadata record written at finish: received and written per key
 SIDECAR_SUFFIX = ".undecoded.jsonl"
 
-# Keys that are not wolfnav's but carry a conventional ROS type (a robot's own TF, say).
-FOREIGN_TYPES: dict[str, tuple[str, rosbag2.Qos]] = {
-    "tf": ("tf2_msgs/msg/TFMessage", rosbag2.Qos(depth=100)),
-    "tf_static": ("tf2_msgs/msg/TFMessage", rosbag2.LATCHED),
-}
+# tf2_ros' TransformBroadcaster offers depth 100 (its latched static one depth 1, as LATCHED).
+QOS_OVERRIDES: dict[str, rosbag2.Qos] = {"tf": rosbag2.Qos(depth=100)}
 
 
-def key_type(key: str) -> str | None:
-    """The ROS type a key is recorded as: the table's, else a conventional one, else None."""
+def key_type(key: str, types: dict[str, str] | None = None) -> str | None:
+    """The ROS type a key is recorded as: `types`' (cmd_vel's setting), else the table's, else None."""
+    if types and key in types:
+        return types[key]
     t = topics.TOPICS.get(key)
-    if t is not None:
-        return t.type
-    foreign = FOREIGN_TYPES.get(key)
-    return foreign[0] if foreign else None
+    return t.type if t is not None else None
 
 
 def key_qos(key: str) -> rosbag2.Qos:
+    if key in QOS_OVERRIDES:
+        return QOS_OVERRIDES[key]
     t = topics.TOPICS.get(key)
-    if t is not None:
-        return rosbag2.LATCHED if t.latched else rosbag2.VOLATILE
-    foreign = FOREIGN_TYPES.get(key)
-    return foreign[1] if foreign else rosbag2.VOLATILE
+    return rosbag2.LATCHED if t is not None and t.latched else rosbag2.VOLATILE
 
 
 @lru_cache(maxsize=None)
@@ -125,10 +121,12 @@ def sidecar_path(mcap_path: str | os.PathLike) -> Path:
 
 class LogWriter:
     """One recording. `write(key, payload, log_time_ns)`, `set_aside(key, payload, log_time_ns,
-    reason)`, `flush()`, `finish(counts)`."""
+    reason)`, `flush()`, `finish(counts)`. `types` overrides the table's type of a key (cmd_vel
+    as the bus's --cmd-vel-type)."""
 
     def __init__(self, output: str | os.PathLike, namespace: str = "", meta: dict[str, str] | None = None,
-                 chunk_size: int = 1 << 20):
+                 chunk_size: int = 1 << 20, types: dict[str, str] | None = None):
+        self.types = dict(types or {})
         self.path, self.bag_dir = bag_layout(os.fspath(output))
         self.bag_dir.mkdir(parents=True, exist_ok=True)
         (self.bag_dir / "metadata.yaml").unlink(missing_ok=True)  # an earlier run's, under the same name
@@ -149,6 +147,9 @@ class LogWriter:
         self.set_aside_count = 0
         self._finished = False
         self.written = 0
+
+    def key_type(self, key: str) -> str | None:
+        return key_type(key, self.types)
 
     def _link_into_bag(self) -> Path | None:
         """The MCAP's name inside the bag folder (itself when `-o` named the folder)."""
@@ -175,7 +176,7 @@ class LogWriter:
         """The channel of `key`, registered with its schema and rosbag2 metadata on first use."""
         cid = self._channels.get(key)
         if cid is None:
-            typename = key_type(key)
+            typename = self.key_type(key)
             if typename is None:
                 raise KeyError(f"{key!r} has no known ROS type; set it aside instead")
             qos = (key_qos(key),)

@@ -2,7 +2,8 @@
 
 Every message is published byte for byte on its key (behind this replay's --namespace, not the
 recorded one) at its recorded log_time offset divided by --rate (--rate 0: as fast as possible).
-Latched keys (map, goal_pose, plan) are published latched. `clock` is what the log recorded.
+Latched keys (map, goal_pose, plan, tf_static) are published latched; cmd_vel goes out as
+--cmd-vel-type says, converted when recorded as the other type (wolfnav.replay.core). `clock` is what the log recorded.
 Before the first message the replay waits up to --wait-s for a subscriber to match any of its
 keys, so that nothing is published into the void while zenoh is still routing.
 """
@@ -13,6 +14,7 @@ import logging
 import sys
 import time
 
+from wolfnav.bus.config import BusOptions
 from wolfnav.bus.node import Node
 from wolfnav.bus.service import add_service_arguments, run_service
 from wolfnav.errors import InputError
@@ -82,7 +84,8 @@ def main(args: argparse.Namespace) -> int:
     rec = read_log(args.log)
     if rec.recovered:
         print(f"wolfnav replay: note: {rec.note}", file=sys.stderr)
-    items = schedule(rec.messages, args.rate, args.topic, args.exclude)
+    cmd_vel_type = BusOptions.from_args(args).cmd_vel_type
+    items = schedule(rec.messages, args.rate, args.topic, args.exclude, cmd_vel_type)
     if not items:
         raise InputError("no messages to replay (check --topic/--exclude)", source=args.log)
     log.info("%d messages over %.1f s", len(items), duration_s(items))

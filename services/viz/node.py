@@ -38,11 +38,10 @@ def serve(node: Node, viz: RerunLogger) -> int:
             if node.stop.is_set():
                 break  # stopping, and what had arrived is drawn
             continue
-        t = topics.TOPICS.get(key)
-        if t is None:
+        if key not in topics.TOPICS:
             continue
         try:
-            msg = validate.decode(t.type, payload)
+            msg = validate.decode(node.key_type(key), payload)  # cmd_vel: as --cmd-vel-type says
         except codec.DecodeError:
             node.dropped[key] += 1
             continue

@@ -219,3 +219,34 @@ def test_payloads_that_decode_but_fail_the_semantic_checks_are_dropped_and_count
     for k in bad:
         assert echoed.count(k) == 1, k  # only the good one came back
         assert out["dropped"].get(k, 0) == 1 and out["received"].get(k, 0) == 1, (k, out)
+
+
+def test_cmd_vel_of_the_other_type_is_dropped_and_said_once(router, bus, caplog):
+    """--cmd-vel-type: a sim taking TwistStamped drops a controller's plain Twists (they differ in
+    length, so none is misread as a command) and says why once; one taking Twist gets them."""
+    import logging
+
+    from wolfnav.bus import BusOptions, Node
+    from wolfnav.schemas import messages as m
+
+    stamped = bus("sim")
+    plain = Node("sim", BusOptions(connect=[router], cmd_vel_type="twist"), token=False)
+    controller = Node("controller", BusOptions(connect=[router], cmd_vel_type="twist"), token=False)
+    try:
+        stamped.subscribe("cmd_vel")
+        plain.subscribe("cmd_vel")
+        pub = controller.publisher("cmd_vel")
+        assert pub.typename == "geometry_msgs/msg/Twist" and pub.wait_matched(5.0)
+        with caplog.at_level(logging.WARNING, logger="wolfnav.bus"):
+            deadline = time.monotonic() + 10
+            while time.monotonic() < deadline and (stamped.dropped["cmd_vel"] < 3 or plain.received["cmd_vel"] < 3):
+                pub.put(m.twist(0.4, 0.1))
+                time.sleep(0.05)
+        assert stamped.dropped["cmd_vel"] >= 3 and stamped.received["cmd_vel"] == 0
+        said = [r.getMessage() for r in caplog.records if "carries geometry_msgs/msg/Twist" in r.getMessage()]
+        assert len(said) == 1 and "--cmd-vel-type" in said[0], said
+        event = plain.next_event(1.0)
+        assert event.key == "cmd_vel" and (event.msg.linear.x, event.msg.angular.z) == (0.4, 0.1)
+    finally:
+        plain.close()
+        controller.close()

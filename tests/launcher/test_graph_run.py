@@ -64,3 +64,51 @@ def test_two_namespaced_robots_on_one_router_reach_their_goals(plain_run, tmp_pa
     assert motion(s["robots"]["robot2"]["log"]) == motion(plain_run[2])
     odom1 = read_log(s["robots"]["robot1"]["log"], keys=["odom"]).messages
     assert len(odom1) > 100
+
+
+SHORT = """name = "short"
+description = "three metres of open floor: the shortest lockstep run that reaches a goal"
+[world]
+bounds = [-1.0, -1.0, 4.5, 2.5]
+[robot]
+radius = 0.2
+start = [0.0, 0.75]
+goal = [3.0, 0.75]
+"""
+
+
+def test_a_twist_base_reaches_the_goal_and_its_bag_carries_tf(tmp_path):
+    """`run --cmd-vel-type twist`: the controller sends plain Twists, the sim takes them (closing its
+    lockstep ticks without a stamp), the recorder records them as such. The recording carries the
+    sim's /tf (odom -> base_link, the odom pose) and latched /tf_static (base_link -> laser), read
+    with rosbags' Reader and mcap-ros2-support's decoder. (report and view on a Twist bag:
+    tests/logs/test_rosbag2.py, without a run.)"""
+    from mcap.reader import make_reader
+    from mcap_ros2.decoder import DecoderFactory
+    from rosbags.interfaces import QosDurability
+    from rosbags.rosbag2 import Reader
+
+    scenario = tmp_path / "short.toml"
+    scenario.write_text(SHORT)
+    code, out, err, log = run(str(scenario), "--rate", "0", "--cmd-vel-type", "twist", tmp_path=tmp_path, name="twist")
+    assert code == 0 and json.loads(out)["reached"], err[-2000:]
+
+    with Reader(log.with_suffix("")) as bag:  # the bag folder beside the MCAP
+        conns = {c.topic: c for c in bag.connections}
+        assert conns["/cmd_vel"].msgtype == "geometry_msgs/msg/Twist"
+        assert conns["/tf"].msgtype == conns["/tf_static"].msgtype == "tf2_msgs/msg/TFMessage"
+        assert conns["/tf_static"].ext.offered_qos_profiles[0].durability == QosDurability.TRANSIENT_LOCAL
+        frames = {}
+        for c, _, raw in bag.messages(connections=[conns["/tf"], conns["/tf_static"]]):
+            for tf in codec.TYPESTORE.deserialize_cdr(raw, c.msgtype).transforms:
+                frames.setdefault(c.topic, set()).add((tf.header.frame_id, tf.child_frame_id))
+    assert frames == {"/tf": {("odom", "base_link")}, "/tf_static": {("base_link", "laser")}}
+
+    with open(log, "rb") as f:  # an independent decoder of the same file: tf(t) is odom(t)'s pose
+        at = {}
+        for _, ch, _, msg in make_reader(f, decoder_factories=[DecoderFactory()]).iter_decoded_messages(
+                topics=["/tf", "/odom"]):
+            head, p = ((msg.header, msg.pose.pose.position) if ch.topic == "/odom" else
+                       (msg.transforms[0].header, msg.transforms[0].transform.translation))
+            at.setdefault((head.stamp.sec, head.stamp.nanosec), {})[ch.topic] = (p.x, p.y)
+    assert len(at) > 100 and all(v["/tf"] == v["/odom"] for v in at.values())

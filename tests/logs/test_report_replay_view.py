@@ -86,7 +86,8 @@ def test_view_writes_a_valid_rrd_with_the_documented_entities(tmp_path):
     verify = subprocess.run(rerun + ["verify", str(rrd)], capture_output=True, text=True, timeout=60)
     assert verify.returncode == 0, verify.stderr
     printed = subprocess.run(rerun + ["print", "-vv", str(rrd)], capture_output=True, text=True, timeout=60).stdout
-    for entity in ("/world/map", "/world/robot", "/world/scan", "/world/plan", "/world/local_plan",
+    for entity in ("/world/map", "/world/robot", "/world/robot/footprint", "/world/robot/scan", "/world/trail",
+                   "/world/plan", "/world/local_plan",
                    "/world/obstacles/0", "/plots/v", "/plots/w", "/plots/clearance", "/plots/critics/heading"):
         assert entity in printed, entity
     assert "index_name: sim_time" in printed

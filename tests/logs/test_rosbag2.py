@@ -168,16 +168,26 @@ def test_a_bag_folder_listing_a_missing_file_is_bad_input(tmp_path):
     assert out.returncode == 2 and "missing" in out.stderr and out.stderr.strip().count("\n") == 0
 
 
-def test_replay_refuses_a_key_recorded_with_another_type(tmp_path):
-    from wolfnav.errors import InputError
+def test_replay_converts_cmd_vel_to_the_bus_type(tmp_path):
+    """A Twist bag replays as TwistStamped (stamped with the odom time before it) onto a default
+    bus, and as it was onto a --cmd-vel-type twist bus; a recorded TwistStamped loses its header."""
     from wolfnav.replay.core import schedule
 
     bag = tmp_path / "robot"
     _twist_bag(bag, StoragePlugin.MCAP)
     messages = read_log(bag).messages
-    with pytest.raises(InputError, match="cmd_vel is geometry_msgs/msg/Twist"):
-        schedule(messages, 0.0)
-    assert {it.key for it in schedule(messages, 0.0, exclude=["cmd_vel"])} == {"map", "odom", "scan"}
+    stamped = [codec.decode("geometry_msgs/msg/TwistStamped", it.data) for it in schedule(messages, 0.0)
+               if it.key == "cmd_vel"]
+    assert len(stamped) == 20 and m.to_ns(stamped[3].header.stamp) == int(round(15 * 0.02 * 1e9))
+    assert stamped[3].twist.angular.z == pytest.approx(0.75)
+    plain = [it.data for it in schedule(messages, 0.0, cmd_vel_type="twist") if it.key == "cmd_vel"]
+    assert plain == [msg.data for msg in messages if msg.key == "cmd_vel"]
+
+    from wolfnav.logs.reader import Message
+
+    ts = codec.encode("geometry_msgs/msg/TwistStamped", m.twist_stamped(1.5, 0.4, -0.2))
+    [item] = schedule([Message("cmd_vel", "geometry_msgs/msg/TwistStamped", ts, 5, 5)], 0.0, cmd_vel_type="twist")
+    assert item.data == codec.encode("geometry_msgs/msg/Twist", m.twist(0.4, -0.2))
 
 
 def test_last_takes_bag_folders_and_counts_ours_once(tmp_path):

@@ -45,11 +45,12 @@ def open_world(scenario_factory):
 def test_start_gives_every_message_at_t0_odom_before_scan(open_world):
     h = SimHandler(Sim(open_world))
     out = h.start()
-    assert keys(out) == ["clock", "odom", "sim/obstacles", "scan", "sim/status"]
-    x, y, yaw, v, w = m.odom_state(out[1][1])
+    assert keys(out) == ["tf_static", "clock", "odom", "tf", "sim/obstacles", "scan", "sim/status"]
+    odom = dict(out)["odom"]
+    x, y, yaw, v, w = m.odom_state(odom)
     assert (x, y, yaw, v, w) == (0.0, 0.0, 0.0, 0.0, 0.0)
-    assert out[1][1].header.frame_id == "odom" and out[1][1].child_frame_id == "base_link"
-    assert all(stamp(msg) == 0.0 for k, msg in out if k not in ("clock", "sim/obstacles"))
+    assert odom.header.frame_id == "odom" and odom.child_frame_id == "base_link"
+    assert all(stamp(msg) == 0.0 for k, msg in out if k not in ("clock", "sim/obstacles", "tf", "tf_static"))
     status = out[-1][1]
     assert status.running and not status.goal_reached and status.distance_to_goal_m == 4.0
 
@@ -59,7 +60,7 @@ def test_rates_over_one_second(open_world):
     h.start()
     out = run_steps(h, 100)
     counts = {k: keys(out).count(k) for k in set(keys(out))}
-    assert counts == {"clock": 50, "odom": 50, "scan": 10, "sim/status": 10, "sim/obstacles": 10}
+    assert counts == {"clock": 50, "odom": 50, "tf": 50, "scan": 10, "sim/status": 10, "sim/obstacles": 10}
     odom_t = [round(stamp(msg), 9) for k, msg in out if k == "odom"]
     assert odom_t == [round(0.02 * i, 9) for i in range(1, 51)]
     scan_t = [round(stamp(msg), 9) for k, msg in out if k == "scan"]
@@ -205,7 +206,8 @@ def test_lockstep_time_does_not_start_before_a_plan(scenario_factory):
     with pytest.raises(RuntimeError):
         h.start()
     first = h.idle()
-    assert keys(first) == ["clock", "odom", "sim/obstacles", "scan", "sim/status"]
+    assert keys(first) == ["tf_static", "clock", "odom", "tf", "sim/obstacles", "scan", "sim/status"]
+    assert "tf_static" not in keys(h.idle())  # latched: once
     for _ in range(5):
         again = dict(h.idle())
     assert h.t == 0.0 and not again["sim/status"].running and h.awaiting is None
@@ -272,3 +274,35 @@ def test_lockstep_is_deterministic(scenario_factory):
         return trace
 
     assert run() == run()
+
+
+def test_tf_is_the_odom_pose_and_tf_static_the_lidar_mount(open_world):
+    h = SimHandler(Sim(open_world))
+    h.start()
+    h.on_cmd_vel(cmd(0.0, 0.5, 0.3))
+    out = run_steps(h, 20)
+    pairs = [(dict(out[i:i + 3]).get("odom"), msg) for i, (k, msg) in enumerate(out) if k == "tf"]
+    assert len(pairs) == 10
+    for _, tfm in pairs:
+        [tf] = tfm.transforms
+        assert (tf.header.frame_id, tf.child_frame_id) == ("odom", "base_link")
+    odom = [msg for k, msg in out if k == "odom"][-1]
+    [tf] = [msg for k, msg in out if k == "tf"][-1].transforms
+    assert tf.header.stamp == odom.header.stamp and m.transform_xyyaw(tf) == pytest.approx(m.odom_state(odom)[:3])
+    [mount] = SimHandler(Sim(open_world)).tf_static_msg().transforms
+    assert (mount.header.frame_id, mount.child_frame_id) == ("base_link", "laser")
+    assert m.transform_xyyaw(mount) == (0.0, 0.0, 0.0)  # the sim's lidar sits at the centre, forward
+
+
+def test_a_plain_twist_drives_the_base_and_closes_the_open_tick(open_world):
+    """--cmd-vel-type twist: a Twist has no stamp, so it answers whichever tick is open; one that
+    came before time started answered scan(0), so tick 0 opens already answered."""
+    h = SimHandler(Sim(open_world), lockstep=True)
+    h.on_plan(plan())
+    h.on_cmd_vel(m.twist(0.5, 0.0))  # before start: the answer to the idle scan(0)
+    h.start()
+    assert h.awaiting is None and h.sim.base.cmd_v == 0.5
+    run_steps(h, 10)
+    assert h.awaiting == pytest.approx(0.1)
+    assert h.on_cmd_vel(m.twist(0.3, 0.1))
+    assert h.awaiting is None and (h.sim.base.cmd_v, h.sim.base.cmd_w) == (0.3, 0.1)
