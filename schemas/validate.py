@@ -22,7 +22,8 @@ Bounds (documented in the README's "The bus" section):
   intensities empty or one per beam.
 - velocities (Twist, TwistStamped, Odometry's twist): |linear| <= MAX_SPEED_MPS, |angular| <=
   MAX_TURN_RPS.
-- a header stamp: nanosec below 1e9.
+- a header stamp (a TFMessage's: each transform's): nanosec below 1e9; a transform's translation
+  within WORLD_LIMIT_M.
 """
 from __future__ import annotations
 
@@ -171,6 +172,16 @@ def _odometry(msg) -> str:
     return _position(msg.pose.pose.position, "pose.pose.position") or _twist(msg.twist.twist, "twist.twist")
 
 
+def _tf_message(msg) -> str:
+    for i, tf in enumerate(msg.transforms):
+        why = _position(tf.transform.translation, f"transforms[{i}].transform.translation")
+        if why:
+            return why
+        if not 0 <= tf.header.stamp.nanosec < 1_000_000_000:
+            return f"transforms[{i}].header.stamp.nanosec {tf.header.stamp.nanosec} is not below 1e9"
+    return ""
+
+
 def _marker_array(msg) -> str:
     if len(msg.markers) > MAX_MARKERS:
         return f"{len(msg.markers)} markers is more than {MAX_MARKERS}"
@@ -195,6 +206,7 @@ _CHECKS: dict[str, Callable[[Any], str]] = {
     "geometry_msgs/msg/Twist": lambda msg: _twist(msg, "twist"),
     "geometry_msgs/msg/TwistStamped": _twist_stamped,
     "nav_msgs/msg/Odometry": _odometry,
+    "tf2_msgs/msg/TFMessage": _tf_message,
     "visualization_msgs/msg/MarkerArray": _marker_array,
     "wolfnav_msgs/msg/ControllerStatus": _controller_status,
 }

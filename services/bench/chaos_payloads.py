@@ -44,6 +44,8 @@ def sample(key: str, t_s: float, rng: np.random.Generator):
         return m.marker_array([m.marker(t_s, 0, "circle", x, y, 0.0, 1.0, 1.0)])
     if key == "rosout":
         return m.log(t_s, "chaos", "chaos bench")
+    if key in ("tf", "tf_static"):
+        return m.tf_message([m.transform_stamped(t_s, "odom", "base_link", x, y, 0.3)])
     return _custom(key, t_s)
 
 
@@ -137,6 +139,8 @@ def _absurd(rng, key, t_s) -> bytes:
         return encode("odom", m.odometry(t_s, FAR_M, -FAR_M, 0.0, 1e6, 1e6))
     if key == "cmd_vel":
         return encode("cmd_vel", m.twist_stamped(t_s, 1e6, -1e6))
+    if key in ("tf", "tf_static"):
+        return encode(key, m.tf_message([m.transform_stamped(t_s, "odom", "base_link", FAR_M, 0.0, 0.0)]))
     return bad_grid(rng, t_s) if key == "rosout" else _wrong_type(rng, key, t_s)
 
 

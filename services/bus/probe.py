@@ -52,6 +52,8 @@ def sample_message(key: str, i: int = 0):
         return m.marker_array([m.marker(t, 0, "circle", 3, 3, 0, 1, 1), m.marker(t, 1, "box", 8, 5, 0.2, 0.8, 0.8)])
     if typename == "rcl_interfaces/msg/Log":
         return m.log(t, "probe", f"hello {i}")
+    if typename == "tf2_msgs/msg/TFMessage":
+        return m.tf_message([m.transform_stamped(t, "odom", "base_link", 1.0 + i, 2.0, 0.3)])
     cls = codec.msg_class(typename)
     return _default_instance(cls, typename, t)
 

@@ -92,6 +92,8 @@ def test_a_twist_base_reaches_the_goal_and_its_bag_carries_tf(tmp_path):
     scenario.write_text(SHORT)
     code, out, err, log = run(str(scenario), "--rate", "0", "--cmd-vel-type", "twist", tmp_path=tmp_path, name="twist")
     assert code == 0 and json.loads(out)["reached"], err[-2000:]
+    status = codec.decode("wolfnav_msgs/msg/SimStatus", read_log(log, keys=["sim/status"]).messages[-1].data)
+    assert status.lockstep_misses == 0 and status.ignored_commands == 0  # every tick answered by a Twist
 
     with Reader(log.with_suffix("")) as bag:  # the bag folder beside the MCAP
         conns = {c.topic: c for c in bag.connections}

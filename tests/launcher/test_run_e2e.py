@@ -20,7 +20,7 @@ from tests.procs import REPO, wolfnav_cmd
 pytestmark = pytest.mark.process
 
 EXPECTED_TOPICS = {"/clock", "/odom", "/scan", "/cmd_vel", "/map", "/goal_pose", "/plan", "/local_plan",
-                   "/sim/obstacles", "/sim/status", "/planner/status", "/controller/status"}
+                   "/sim/obstacles", "/sim/status", "/planner/status", "/controller/status", "/tf", "/tf_static"}
 
 
 def run(*args, tmp_path: Path, name="run", wait=True, timeout=300):

@@ -120,3 +120,45 @@ def test_report_leaves_out_what_the_bus_would_have_dropped(data_log, tmp_path):
     assert after["topics"]["odom"]["rejected"] == 0
     assert {k: v for k, v in after.items() if k not in ("topics", "log")} == \
         {k: v for k, v in before.items() if k not in ("topics", "log")}
+
+
+class _Rec:
+    """Stands in for rr.RecordingStream: keeps what was logged where."""
+
+    def __init__(self):
+        self.logged: list[tuple[str, tuple, bool]] = []
+
+    def log(self, path, *archetypes, static=False):
+        self.logged.append((path, archetypes, static))
+
+    def set_time(self, *a, **kw):
+        pass
+
+    def at(self, path):
+        return [a for p, a, _ in self.logged if p == path]
+
+
+def test_view_places_the_robot_by_tf_and_the_scan_in_its_own_frame():
+    import numpy as np
+    import rerun as rr
+
+    from wolfnav.viz.rerun_log import RerunLogger
+
+    rec = _Rec()
+    viz = RerunLogger(rec, robot_radius_m=0.3)
+    viz.log_message("odom", m.odometry(0.0, 1.0, 2.0, 0.0, 0.0, 0.0))  # no tf yet: odom moves the robot
+    assert len(rec.at("world/robot")) == 1 and isinstance(rec.at("world/robot")[0][0], rr.Transform3D)
+    viz.log_message("tf_static", m.tf_message([m.transform_stamped(0.0, "base_link", "laser", 0.1, 0.0, math.pi)]))
+    assert [s for p, _, s in rec.logged if p == "world/robot/laser"] == [True]
+    viz.log_message("tf", m.tf_message([m.transform_stamped(0.1, "odom", "base_link", 1.5, 2.0, 0.5)]))
+    viz.log_message("odom", m.odometry(0.1, 1.5, 2.0, 0.5, 0.0, 0.0))  # tf rules now
+    assert len(rec.at("world/robot")) == 2 and viz.pose == pytest.approx((1.5, 2.0, 0.5))
+    ranges = np.array([1.0, np.inf, 2.0])
+    viz.log_message("scan", m.laser_scan(0.1, ranges, 0.0, math.pi / 2, 0.05, 8.0, 0.1))  # frame base_link
+    viz.log_message("scan", m.laser_scan(0.1, ranges, 0.0, math.pi / 2, 0.05, 8.0, 0.1, frame_id="laser"))
+    for path in ("world/robot/scan", "world/robot/laser/scan"):  # the beams as measured, not in the world
+        [(points,)] = rec.at(path)
+        np.testing.assert_allclose(points.positions.as_arrow_array().to_numpy(zero_copy_only=False).tolist(),
+                                   [[1.0, 0.0, 0.05], [-2.0, 0.0, 0.05]], atol=1e-6)
+    viz.log_message("cmd_vel", m.twist(0.2, 0.1))  # either cmd_vel type
+    assert rec.at("plots/cmd_v") and rec.at("plots/cmd_w")
