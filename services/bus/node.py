@@ -117,9 +117,20 @@ class Node:
         self._events: "queue.Queue[Event]" = queue.Queue(maxsize=queue_size)
         self._entities: list[Any] = []
         self.session = zenoh.open(self.options.zenoh_config_object(default_mode))
-        self._token = self.session.liveliness().declare_token(alive_key(service, self.namespace)) if token else None
+        self._token = None
         self._closed = False
         self._told_other_type: set[str] = set()
+        if token:
+            self.declare_alive()
+
+    def declare_alive(self) -> None:
+        """Declare the liveliness token wolfnav/alive/<service> (once; later calls do nothing).
+
+        A node built with token=False calls this once it has declared its subscribers, so that
+        whoever waits on the token (the launcher's readiness, a lockstep sim's --hold-for) knows
+        it is listening, not just connected."""
+        if self._token is None and not self._closed:
+            self._token = self.session.liveliness().declare_token(alive_key(self.service, self.namespace))
 
     def key_type(self, key: str) -> str:
         """The type `key` carries on this bus (cmd_vel: as --cmd-vel-type says)."""
