@@ -60,9 +60,13 @@ class SimHandler:
 
     def __init__(self, sim: Sim, *, lockstep: bool = False, name: str = "sim",
                  dropped_commands=lambda: 0, odom_period_s: float = ODOM_PERIOD_S,
-                 obstacles_period_s: float = OBSTACLES_PERIOD_S):
+                 obstacles_period_s: float = OBSTACLES_PERIOD_S,
+                 lidar_pose: tuple[float, float, float] = (0.0, 0.0, 0.0)):
         """dropped_commands: a callable giving the cmd_vel payloads the bus dropped (NaN/inf,
-        garbage), added to the base's own ignored commands in sim/status.ignored_commands."""
+        garbage), added to the base's own ignored commands in sim/status.ignored_commands.
+        lidar_pose: (x, y, yaw) of the laser frame in base_link, for tf_static (the robot
+        description's; the centre, facing forward, is all the sim casts from yet)."""
+        self.lidar_pose = tuple(float(v) for v in lidar_pose)
         self.sim = sim
         self.lockstep = lockstep
         self.name = name
@@ -213,9 +217,8 @@ class SimHandler:
         return m.tf_message([m.transform_stamped(self.sim.t, "odom", "base_link", x, y, th)])
 
     def tf_static_msg(self):
-        """base_link -> laser, the lidar's mount on the base (identity: the sim's lidar sits at the
-        centre facing forward, unless the scenario's lidar says otherwise)."""
-        x, y, yaw = lidar_mount(self.sim.scenario.lidar)
+        """base_link -> laser, the lidar's mount on the base (`lidar_pose`)."""
+        x, y, yaw = self.lidar_pose
         return m.tf_message([m.transform_stamped(self.sim.t, "base_link", "laser", x, y, yaw)])
 
     def scan_ranges(self) -> np.ndarray:
@@ -255,12 +258,6 @@ class SimHandler:
             watchdog_active=sim.base.watchdog_active(sim.t),
             running=self.running,
         )
-
-
-def lidar_mount(lidar) -> tuple[float, float, float]:
-    """(x, y, yaw) of the lidar on the base; a lidar without a `pose` is at the centre, forward."""
-    pose = getattr(lidar, "pose", None)
-    return (0.0, 0.0, 0.0) if pose is None else tuple(float(v) for v in pose)
 
 
 def _what(other: int | str) -> str:

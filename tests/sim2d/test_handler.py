@@ -278,7 +278,7 @@ def test_lockstep_is_deterministic(scenario_factory):
 
 def test_tf_is_the_odom_pose_and_tf_static_the_lidar_mount(open_world):
     h = SimHandler(Sim(open_world))
-    h.start()
+    out0 = h.start()
     h.on_cmd_vel(cmd(0.0, 0.5, 0.3))
     out = run_steps(h, 20)
     pairs = [(dict(out[i:i + 3]).get("odom"), msg) for i, (k, msg) in enumerate(out) if k == "tf"]
@@ -289,9 +289,11 @@ def test_tf_is_the_odom_pose_and_tf_static_the_lidar_mount(open_world):
     odom = [msg for k, msg in out if k == "odom"][-1]
     [tf] = [msg for k, msg in out if k == "tf"][-1].transforms
     assert tf.header.stamp == odom.header.stamp and m.transform_xyyaw(tf) == pytest.approx(m.odom_state(odom)[:3])
-    [mount] = SimHandler(Sim(open_world)).tf_static_msg().transforms
+    [mount] = dict(out0)["tf_static"].transforms
     assert (mount.header.frame_id, mount.child_frame_id) == ("base_link", "laser")
     assert m.transform_xyyaw(mount) == (0.0, 0.0, 0.0)  # the sim's lidar sits at the centre, forward
+    [mount] = SimHandler(Sim(open_world), lidar_pose=(0.1, 0.0, 0.5)).tf_static_msg().transforms
+    assert m.transform_xyyaw(mount) == pytest.approx((0.1, 0.0, 0.5))  # a robot description's lidar_pose
 
 
 def test_a_plain_twist_drives_the_base_and_closes_the_open_tick(open_world):
