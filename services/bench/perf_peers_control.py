@@ -55,11 +55,11 @@ def evaluated_steps(pose, vs, ws, points: np.ndarray, dt: float, steps: int, rad
     for _ in range(steps):
         yaw = yaw + w * dt
         x, y = x + v * np.cos(yaw) * dt, y + v * np.sin(yaw) * dt
-        total += int(alive.sum())
-        dx, dy = points[None, :, 0] - x[:, None], points[None, :, 1] - y[:, None]
-        bx = dx * np.cos(yaw)[:, None] + dy * np.sin(yaw)[:, None]
-        by = -dx * np.sin(yaw)[:, None] + dy * np.cos(yaw)[:, None]
-        alive &= ~((np.abs(bx) <= radius) & (np.abs(by) <= radius)).any(axis=1)
+        k = np.flatnonzero(alive)  # a stopped pair is not rolled out further
+        total += k.size
+        dx, dy = points[None, :, 0] - x[k, None], points[None, :, 1] - y[k, None]
+        c, s = np.cos(yaw[k])[:, None], np.sin(yaw[k])[:, None]
+        alive[k] = ~((np.abs(dx * c + dy * s) <= radius) & (np.abs(dy * c - dx * s) <= radius)).any(axis=1)
     return total
 
 
@@ -77,7 +77,7 @@ def measure(quick: bool = False) -> list[dict]:
              if math.hypot(cx, cy) > r + 0.6]
     movers = np.zeros((0, 6))
     radius, steps = cfg.robot_radius_m, c_steps(cfg.control_period_s, cfg.horizon_s)
-    n = 30 if quick else 300
+    n = 30 if quick else 200
     ours, theirs, ours_per, theirs_per, pairs = [], [], [], [], 0
     th = 0.0
     for k in range(n + 5):
