@@ -39,15 +39,21 @@ def room_scan(pose, t: float, discs: np.ndarray, movers: np.ndarray, beams: int 
     return Scan(ranges, -math.pi, 2 * math.pi / beams, 0.05, 8.0, t)
 
 
+def room(rng: np.random.Generator) -> tuple[list, list]:
+    """The bench's global path and static discs (x, y, r), none within 0.6 m of the robot at the origin."""
+    path = [(0.0, 0.0), (2.0, 1.0), (4.0, 3.5), (8.0, 8.0)]
+    discs = [(cx, cy, r) for (cx, cy), r in zip(rng.uniform(-3.5, 3.5, (12, 2)), rng.uniform(0.15, 0.5, 12))
+             if math.hypot(cx, cy) > r + 0.6]
+    return path, discs
+
+
 def measure(quick: bool = False) -> list[dict]:
     rows = []
     for predict in (False, True):
         rng = np.random.default_rng(7)
         cfg = ControllerConfig(predict_motion=predict)
         ctrl = make_controller("idwa", cfg)
-        path = [(0.0, 0.0), (2.0, 1.0), (4.0, 3.5), (8.0, 8.0)]
-        discs = [(cx, cy, r) for (cx, cy), r in zip(rng.uniform(-3.5, 3.5, (12, 2)), rng.uniform(0.15, 0.5, 12))
-                 if math.hypot(cx, cy) > r + 0.6]
+        path, discs = room(rng)
         movers = np.array([(2.0, -1.0, 0.3, 0.0, 0.4, 12.0), (-1.5, 2.0, 0.25, 0.5, 0.0, 10.0),
                            (1.0, 2.5, 0.3, -0.3, -0.3, 14.0)])
         n = 200 if quick else 2000

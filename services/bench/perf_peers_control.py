@@ -12,13 +12,12 @@ step (critics, fusion, windows) over 420 x 30.
 """
 from __future__ import annotations
 
-import math
 import time
 
 import numpy as np
 
 from wolfnav.bench import peers
-from wolfnav.bench.perf_control import room_scan
+from wolfnav.bench.perf_control import room, room_scan
 from wolfnav.bench.report import percentiles
 
 
@@ -72,9 +71,7 @@ def measure(quick: bool = False) -> list[dict]:
     rng = np.random.default_rng(7)
     cfg = ControllerConfig(predict_motion=False)
     ctrl = make_controller("idwa", cfg)
-    path = [(0.0, 0.0), (2.0, 1.0), (4.0, 3.5), (8.0, 8.0)]
-    discs = [(cx, cy, r) for (cx, cy), r in zip(rng.uniform(-3.5, 3.5, (12, 2)), rng.uniform(0.15, 0.5, 12))
-             if math.hypot(cx, cy) > r + 0.6]
+    path, discs = room(rng)  # the `control` part's room, without its movers
     movers = np.zeros((0, 6))
     radius, steps = cfg.robot_radius_m, c_steps(cfg.control_period_s, cfg.horizon_s)
     n = 30 if quick else 200
