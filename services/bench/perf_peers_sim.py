@@ -19,7 +19,8 @@ import numpy as np
 from wolfnav.bench import peers
 from wolfnav.bench.report import percentiles
 
-COMMAND = (0.6, 0.2)  # m/s, rad/s: a slow arc that stays in the free space for the run
+COMMAND = (0.15, 0.5)  # m/s, rad/s: a 0.3 m circle round the start, clear of walls and discs: no
+# contacts, which the two simulators resolve differently (pymunk pushes back, IR-SIM here passes through)
 
 
 def world():
@@ -87,7 +88,7 @@ def measure(quick: bool = False) -> list[dict]:
     with tempfile.TemporaryDirectory() as tmp:
         path = Path(tmp) / "paper_s2_discs.yaml"
         path.write_text(irsim_yaml(s, beams, range_max))
-        env = irsim.make(str(path), display=False, headless=True, log_level="WARNING")
+        env = irsim.make(str(path), display=False, headless=True, log_level="ERROR")
         robot = env.robot
         theirs = []
         for _ in range(n):

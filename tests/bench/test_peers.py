@@ -77,7 +77,7 @@ def test_irsim_sees_the_same_world_as_wolfnavs_lidar():
     ours = Sim(s, seed=0).scan()
     path = Path(tempfile.mkdtemp()) / "tiny.yaml"
     path.write_text(irsim_yaml(s, 360, 8.0))
-    env = irsim.make(str(path), display=False, headless=True, log_level="WARNING")
+    env = irsim.make(str(path), display=False, headless=True, log_level="ERROR")
     env.robot.lidar.step(env.robot.state)
     theirs = np.where(env.robot.lidar.valid, env.robot.lidar.range_data, np.inf)
     ahead = slice(170, 191)  # straight at the disc: 2.12 m to its centre less 0.6
