@@ -11,12 +11,18 @@ paces the 0.01 s physics steps against the wall clock:
                    first plan it idles without bound, republishing t = 0 (a sim alone waits for
                    its planner); `wolfnav run` ends a run whose time does not start or stops
                    (wolfnav.launcher.monitor's stall rule)
+    --hold-for S,..  lockstep: time does not advance while one of these services, once seen alive,
+                   has lost its liveliness token (a recorder or controller being restarted), up
+                   to HOLD_MAX_S wall seconds per absence; so a restart loses no sim time from the
+                   recording and the robot does not drive on blind. `wolfnav run` holds for its
+                   recorder and controller.
 """
 from __future__ import annotations
 
 import argparse
 import logging
 import math
+import threading
 import time
 
 from wolfnav import topics
@@ -24,14 +30,18 @@ from wolfnav.bus.node import Node
 from wolfnav.bus.service import add_service_arguments, run_service
 from wolfnav.errors import InputError
 from wolfnav.sim2d.handler import SimHandler
-from wolfnav.world.scenario import DEFAULT_SCENARIO, load_scenario
+from wolfnav.params import add_params_argument, load_section, params_path
+from wolfnav.sim2d.params import SimParams
+from wolfnav.world.scenario import DEFAULT_SCENARIO, load_scenario, robot_description, with_robot
 from wolfnav.sim2d.world import Sim
 
 log = logging.getLogger("wolfnav.sim")
 
 IDLE_PERIOD_S = 0.1  # lockstep, before the first plan: republish t = 0 this often [s wall]
 LAG_S = 0.25  # behind the wall clock by more than this [s wall]: cannot keep up
-LOCKSTEP_TIMEOUT_S = 2.0
+LOCKSTEP_TIMEOUT_S = SimParams().lockstep_timeout_s
+HOLD_MAX_S = 10.0  # lockstep: longest wait for a held service to come back [s wall]; below the
+                   # launcher's 20 s stall rule, so a service that never returns ends nothing by itself
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
@@ -41,32 +51,46 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help="sim speed against the wall clock: 1 real time (default), R x real time, "
                         "0 lockstep with the controller (deterministic)")
     p.add_argument("--seed", type=int, default=0, metavar="N", help="seed of the lidar noise (default 0)")
-    p.add_argument("--lockstep-timeout", type=float, default=LOCKSTEP_TIMEOUT_S, metavar="S",
+    p.add_argument("--lockstep-timeout", type=float, metavar="S",
                    help=f"lockstep: wall seconds a tick waits for its cmd_vel (default {LOCKSTEP_TIMEOUT_S:g})")
+    p.add_argument("--hold-for", default="", metavar="S,...",
+                   help="lockstep: hold time while one of these services (once seen alive) is gone, "
+                        f"up to {HOLD_MAX_S:g} s wall each time (e.g. recorder,controller; default none)")
     p.add_argument("--continue-on-collision", action="store_true",
                    help="lockstep: time goes on after a contact (default: it stops at the control tick "
                         "after the first contact, as it does at the goal)")
+    add_params_argument(p)
     add_service_arguments(p)
 
 
 def main(args: argparse.Namespace) -> int:
     if not (math.isfinite(args.rate) and args.rate >= 0.0):
         raise InputError(f"must be a finite number >= 0, not {args.rate}", field="--rate")
-    if not (math.isfinite(args.lockstep_timeout) and args.lockstep_timeout > 0.0):
-        raise InputError(f"must be a finite number > 0, not {args.lockstep_timeout}", field="--lockstep-timeout")
+    path = params_path(args)
+    timeout_s = load_section(path, "sim", SimParams()).lockstep_timeout_s
+    if args.lockstep_timeout is not None:
+        if not (math.isfinite(args.lockstep_timeout) and args.lockstep_timeout > 0.0):
+            raise InputError(f"must be a finite number > 0, not {args.lockstep_timeout}", field="--lockstep-timeout")
+        timeout_s = args.lockstep_timeout
+    hold_for = hold_list(args.hold_for)
     scenario = load_scenario(args.scenario)  # bad input fails here, before any session opens
+    robot = robot_description(path, scenario)
+    scenario = with_robot(scenario, robot)  # the parameters file's robot, if any
     sim = Sim(scenario, args.seed)  # built before the session opens (while a launcher holds the sim back)
-    return run_service("sim", args, lambda node: serve(node, sim, args.rate, args.lockstep_timeout,
-                                                       not args.continue_on_collision))
+    return run_service("sim", args, lambda node: serve(node, sim, args.rate, timeout_s, not args.continue_on_collision,
+                                                       hold_for, robot.lidar_pose), token=False)
 
 
 def serve(node: Node, sim: Sim, rate: float, lockstep_timeout_s: float = LOCKSTEP_TIMEOUT_S,
-          stop_on_collision: bool = True) -> int:
+          stop_on_collision: bool = True, hold_for: tuple[str, ...] = (),
+          lidar_pose: tuple[float, float, float] = (0.0, 0.0, 0.0)) -> int:
     """Run the sim on `node` until node.stop is set."""
-    handler = SimHandler(sim, lockstep=rate == 0.0, dropped_commands=lambda: node.dropped["cmd_vel"])
+    handler = SimHandler(sim, lockstep=rate == 0.0, dropped_commands=lambda: node.dropped["cmd_vel"],
+                         lidar_pose=lidar_pose)
     pubs = {key: node.publisher(key) for key in topics.publishes("sim")}
     for key in topics.subscribes("sim"):
         node.subscribe(key)
+    node.declare_alive()  # listening now (plan, goal_pose, cmd_vel)
 
     def publish(msgs: list) -> None:
         for key, msg in msgs:
@@ -86,7 +110,8 @@ def serve(node: Node, sim: Sim, rate: float, lockstep_timeout_s: float = LOCKSTE
     publish(handler.start())
     log.info("%s: running (%s)", sim.scenario.name, "lockstep" if handler.lockstep else f"rate {rate:g}")
     if handler.lockstep:
-        _lockstep(node, handler, publish, feed, lockstep_timeout_s, stop_on_collision)
+        hold = _Hold(node, hold_for)
+        _lockstep(node, handler, publish, feed, lockstep_timeout_s, stop_on_collision, hold)
     else:
         _paced(node, handler, publish, feed, rate)
     return 0
@@ -103,8 +128,50 @@ def _wait_for_plan(node: Node, handler: SimHandler, publish, feed) -> None:
         feed(node.next_event(max(next_s - now, 1e-4)))
 
 
+class _Hold:
+    """Which --hold-for services are gone (seen alive once, token lost since)."""
+
+    def __init__(self, node: Node, services: tuple[str, ...]):
+        self.wanted = set(services)
+        self.seen: set[str] = set()
+        self.alive: set[str] = set()
+        self.changed = threading.Event()
+        if self.wanted:
+            node.watch_alive(self._on_alive)
+
+    def _on_alive(self, service: str, up: bool) -> None:
+        if service in self.wanted:
+            if up:
+                self.seen.add(service)
+                self.alive.add(service)
+            else:
+                self.alive.discard(service)
+            self.changed.set()
+
+    def gone(self) -> list[str]:
+        return sorted(self.seen - self.alive)
+
+
+def _hold(node: Node, handler: SimHandler, hold: _Hold, publish, feed) -> None:
+    """Time stands while a held service is gone, up to HOLD_MAX_S; events are still taken."""
+    gone = hold.gone()
+    if not gone:
+        return
+    publish([handler.log(f"lockstep: time held at t = {handler.t:.2f} s: {', '.join(gone)} gone", handler.t)])
+    start = time.monotonic()
+    while hold.gone() and not node.stop.is_set():
+        left = start + HOLD_MAX_S - time.monotonic()
+        if left <= 0:
+            publish([handler.log(f"lockstep: {', '.join(hold.gone())} not back after {HOLD_MAX_S:g} s: "
+                                 "time goes on without", handler.t)])
+            hold.seen -= set(hold.gone())
+            return
+        feed(node.next_event(min(left, 0.05)))
+    log.info("lockstep: time goes on at t = %.2f s after %.2f s held", handler.t, time.monotonic() - start)
+
+
 def _lockstep(node: Node, handler: SimHandler, publish, feed, timeout_s: float,
-              stop_on_collision: bool = True) -> None:
+              stop_on_collision: bool = True, hold: _Hold | None = None) -> None:
     at_tick = False  # just past a control tick: the pose is the one its sim/status reported
     while not node.stop.is_set():
         if handler.awaiting is None:
@@ -118,6 +185,8 @@ def _lockstep(node: Node, handler: SimHandler, publish, feed, timeout_s: float,
                 while not node.stop.is_set():
                     feed(node.next_event(0.1))
                 return
+            if at_tick and hold is not None:
+                _hold(node, handler, hold, publish, feed)
             at_tick = False
             publish(handler.step())
             continue

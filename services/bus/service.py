@@ -68,8 +68,10 @@ def add_service_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def run_service(service: str, args: argparse.Namespace, loop: Callable[[Node], int | None],
-                strict: bool = True, default_mode: str = "peer") -> int:
-    """Open the node, run `loop(node)` (which must return when `node.stop` is set), close."""
+                strict: bool = True, default_mode: str = "peer", token: bool = True) -> int:
+    """Open the node, run `loop(node)` (which must return when `node.stop` is set), close.
+
+    token=False: the loop calls node.declare_alive() itself once it listens (see Node)."""
     setup_logging(service)
     # `kill -USR1 <pid>` prints every thread's Python stack to stderr (the service's log), even
     # when the main thread is stuck and cannot run Python signal handlers: for hangs
@@ -90,7 +92,7 @@ def run_service(service: str, args: argparse.Namespace, loop: Callable[[Node], i
     gc.freeze()
     if not _wait_for_gate(stop):
         return 0  # stopped (or its launcher gone) before its turn came: no session was opened
-    node = Node(service, options, strict=strict, default_mode=default_mode, stop=stop)
+    node = Node(service, options, strict=strict, default_mode=default_mode, stop=stop, token=token)
     opened.append(node)  # a stop before this line: next_event sees `stop` before it waits
     code = 1
     try:
