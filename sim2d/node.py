@@ -81,6 +81,15 @@ def main(args: argparse.Namespace) -> int:
                                                        hold_for, robot.lidar_pose), token=False)
 
 
+def hold_list(text: str) -> tuple[str, ...]:
+    names = tuple(n.strip() for n in text.split(",") if n.strip())
+    for n in names:
+        if n not in topics.SERVICES:
+            raise InputError(f"unknown service {n!r} (one of {', '.join(sorted(topics.SERVICES))})",
+                             field="--hold-for")
+    return names
+
+
 def serve(node: Node, sim: Sim, rate: float, lockstep_timeout_s: float = LOCKSTEP_TIMEOUT_S,
           stop_on_collision: bool = True, hold_for: tuple[str, ...] = (),
           lidar_pose: tuple[float, float, float] = (0.0, 0.0, 0.0)) -> int:
