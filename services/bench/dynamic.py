@@ -61,6 +61,8 @@ COLORS = {"dwa": "tab:blue", "fusion": "tab:red", "fusion-no-adaptive-speed": "t
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--seeds", type=int, default=3, help="seeds 0 .. N-1 per method and count (default 3)")
+    p.add_argument("--first-seed", type=int, default=0, metavar="S",
+                   help="start the seeds at S instead of 0 (S .. S+N-1), to report on seeds not tuned on")
     p.add_argument("--counts", default="0,1,2,3,4,5,6",
                    help="numbers of moving obstacles, comma-separated, each in 0..6 (default 0,1,2,3,4,5,6)")
     p.add_argument("--methods", default=",".join(METHODS), help=f"comma-separated (default {','.join(METHODS)})")
@@ -229,6 +231,8 @@ def main(args: argparse.Namespace) -> int:
     counts, methods = parse_counts(args.counts), parse_methods(args.methods)
     if args.seeds < 1:
         raise InputError(f"must be >= 1, got {args.seeds}", field="--seeds")
+    if args.first_seed < 0:
+        raise InputError(f"must be >= 0, got {args.first_seed}", field="--first-seed")
     out = Path(args.out)
     stamp = dt.datetime.now(dt.timezone.utc).strftime("%Y%m%dT%H%M%SZ")
     folder = out / f"dynamic-{stamp}"
@@ -237,7 +241,7 @@ def main(args: argparse.Namespace) -> int:
     plan = [(method, count, RunSpec(scenarios[count], controller=METHODS[method][0], seed=seed, rate=0.0,
                                     timeout_s=args.timeout, flags=METHODS[method][1],
                                     record=str(folder / f"{method}-n{count}-s{seed}.mcap")))
-            for count in counts for method in methods for seed in range(args.seeds)]
+            for count in counts for method in methods for seed in range(args.first_seed, args.first_seed + args.seeds)]
     label = {spec: f"{method} n={count} seed {spec.seed}" for method, count, spec in plan}
     bar = Progress(len(plan), "dynamic")
     t0 = time.perf_counter()

@@ -76,11 +76,22 @@ class ControllerConfig:
     stop_hypothesis_above_mps: float = 0.8  # ... while the robot is faster than this
     pass_margin_m: float = 0.3  # every braking path run into: go on through if held on it keeps this much further off
     tracking: TrackerConfig = field(default_factory=TrackerConfig)
+    # a fresh tracker (a restarted controller) knows no mover yet: the speed is capped until it has this many scans
+    warmup_scans: int = 3
+    warmup_speed_mps: float = 0.5
+
+    # safety (ours, an addition: safety.py). braking_admissibility: a pair is admissible only if, held one
+    # period and braked at the limit, the robot halts before every static point (24) and outside every
+    # tracked mover's swept area; nothing admissible: brake, never go on through or evade.
+    braking_admissibility: bool = False
+    sweep_ahead_s: float = 1.0  # the swept area at time τ: where the mover goes over [τ, τ + this]
+    uncertainty_k: float = 2.0  # the swept area grows by this many standard errors of the track's velocity
 
     def __post_init__(self):
         for f in fields(self):
             value = getattr(self, f.name)
-            if f.name in ("limits", "adaptive_speed", "path_offset", "predict_motion", "tracking", "stop_hypothesis"):
+            if f.name in ("limits", "adaptive_speed", "path_offset", "predict_motion", "tracking", "stop_hypothesis",
+                          "braking_admissibility"):
                 continue
             if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
                 raise InputError(f"must be a finite number, got {value!r}", field=f.name)
@@ -88,14 +99,17 @@ class ControllerConfig:
                 raise InputError(f"must not be negative, got {value}", field=f.name)
         if self.predict_motion is not None and not isinstance(self.predict_motion, bool):
             raise InputError("must be true, false or None (the controller's default)", field="predict_motion")
-        if not isinstance(self.stop_hypothesis, bool):
-            raise InputError("must be true or false", field="stop_hypothesis")
+        for name in ("stop_hypothesis", "braking_admissibility"):
+            if not isinstance(getattr(self, name), bool):
+                raise InputError("must be true or false", field=name)
         if not isinstance(self.tracking, TrackerConfig):
             raise InputError("must be a TrackerConfig", field="tracking")
         for name in ("control_period_s", "horizon_s", "grid_resolution_m", "path_resample_m",
                      "robot_radius_m", "clearance_cap_m"):
             if getattr(self, name) <= 0:
                 raise InputError("must be positive", field=name)
+        if isinstance(self.warmup_scans, float) and not self.warmup_scans.is_integer():
+            raise InputError("must be an integer", field="warmup_scans")
         for name in ("v_samples", "w_samples"):
             if int(getattr(self, name)) != getattr(self, name) or getattr(self, name) < 2:
                 raise InputError("must be an integer >= 2", field=name)

@@ -19,7 +19,7 @@ from typing import Sequence
 import numpy as np
 
 from wolfnav.controller import critics as cr
-from wolfnav.controller import density, tracking, window
+from wolfnav.controller import density, safety, tracking, window
 from wolfnav.controller.config import ControllerConfig
 from wolfnav.controller.fusion import GlobalPath, LocalGoals, goal_reached
 from wolfnav.controller.recovery import ProgressMonitor, RotateRecovery, free_side
@@ -152,6 +152,9 @@ class Controller:
         if final:  # the goal approach rule: a speed from which the goal can be stopped at and turned into
             cap = window.approach_speed(inp.pose, goal, reach, lim, cfg.goal_approach_radius_m)
             win = window.Window(win.v_lo, max(win.v_lo, min(win.v_hi, cap)), win.w_lo, win.w_hi)
+        if self.tracker is not None and self.tracker.scans + 1 < cfg.warmup_scans:
+            # a fresh tracker (a restart) knows no mover yet: slower until it has seen warmup_scans
+            win = window.Window(win.v_lo, max(win.v_lo, min(win.v_hi, cfg.warmup_speed_mps)), win.w_lo, win.w_hi)
         v, w = window.sample(win, cfg.v_samples, cfg.w_samples)
         local = window.rollout(v, w, dt, cfg.steps)
 
@@ -175,11 +178,31 @@ class Controller:
         def admissible(clr):
             free, contact = window.free_length(clr, v, dt, cfg.contact_margin_m, with_index=True,
                                                slack_m=cfg.contact_slack_m, floor_m=cfg.safety_margin_m)
-            return window.admissible(v, w, free - np.abs(v) * dt, lim) & (free >= np.abs(v) * cfg.contact_time_s), contact
+            ok = window.admissible(v, w, free - np.abs(v) * dt, lim) & (free >= np.abs(v) * cfg.contact_time_s)
+            if cfg.braking_admissibility:  # the same rule as (24)'s speed bound, stated as a halt before the point
+                ok &= safety.can_stop(free, v, dt, lim.max_decel_mps2)
+            return ok, contact
 
         ok, contact = admissible(clearance)
-        evade, passing = None, False
-        if moving:
+        evade, passing, relaxed = None, False, False
+        if moving and cfg.braking_admissibility:
+            tau = dt * np.arange(local.shape[1])
+            pred = tracking.predicted_clearance(local[..., :2], tau, moving, inp.pose, reach_m,
+                                                cfg.prediction_growth_mps) - cfg.robot_radius_m
+            clearance = np.minimum(clearance, pred)  # the critics still see where movers will be
+            ok_static = ok
+            ok, contact = admissible(clearance)
+            held = cfg.stop_hypothesis and v0 > cfg.stop_hypothesis_above_mps
+            hypotheses = moving + [tracking.stopped(m) for m in moving] if held else moving
+            halts = safety.mover_admissible(local, v, dt, lim.max_decel_mps2, cfg.stop_wait_s, hypotheses, inp.pose,
+                                            cfg.robot_radius_m, cfg.contact_margin_m, cfg.sweep_ahead_s,
+                                            cfg.prediction_growth_mps, cfg.uncertainty_k)
+            ok &= halts
+            if not ok.any():
+                # held on, every pair meets a predicted disc within contact_time_s, but some can still
+                # halt outside every swept area: the best of those (the next step may brake)
+                ok, relaxed = ok_static & halts, True
+        elif moving:
             tau = dt * np.arange(local.shape[1])
             pred = tracking.predicted_clearance(local[..., :2], tau, moving, inp.pose, reach_m,
                                                 cfg.prediction_growth_mps) - cfg.robot_radius_m
@@ -232,9 +255,10 @@ class Controller:
                                  f"evading, the latest contact ({dt * round(float(evade[best])):.1f} s)",
                           local_goal=tuple(map(float, target)), xi=xi, candidates=cand, moving=moving)
         if not ok.any():  # brake along the current arc: the one found free at the last step
-            out = self._brake(inp, Status.NO_ADMISSIBLE,
-                              f"none of {v.size} candidates is admissible (contact within "
-                              f"{cfg.horizon_s} s or braking limit (24))", keep_curvature=True)
+            why = (f"none of {v.size} candidates can halt before the static points and outside the movers' "
+                   f"swept areas: braking" if cfg.braking_admissibility and moving else
+                   f"none of {v.size} candidates is admissible (contact within {cfg.horizon_s} s or braking limit (24))")
+            out = self._brake(inp, Status.NO_ADMISSIBLE, why, keep_curvature=True)
             out.candidates, out.xi, out.local_goal, out.moving = cand, xi, tuple(map(float, target)), moving
             return out
 
@@ -254,7 +278,9 @@ class Controller:
                                  float(cand.scores[n][best])) for n in raws}
         return Output(inp.stamp_s, Status.OK, float(v[best]), float(w[best]), cand.poses[best],
                       reason=f"best of {int(ok.sum())} admissible / {v.size} candidates"
-                             + (": every braking path is run into by a moving obstacle, going on through" if passing else ""),
+                             + (": every braking path is run into by a moving obstacle, going on through" if passing else "")
+                             + (": every held-on pair meets a predicted mover, but this one halts outside its swept area"
+                                if relaxed else ""),
                       critics=scores,
                       local_goal=tuple(map(float, target)), xi=xi, candidates=cand, moving=moving)
 

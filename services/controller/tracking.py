@@ -42,6 +42,9 @@ class TrackerConfig:
     max_residual_m: float = 0.05  # RMS off the fitted constant-velocity line, above: not consistent
     max_width_spread_m: float = 0.3  # width range over the history, above: the visible side is changing
     confirm_scans: int = 3  # consecutive consistent fits before moving; as many slow ones to drop it
+    fast_scans: int = 3  # a young track (< min_scans) may be moving on a consistent fit of this many scans ...
+    fast_free_scans: int = 1  # ... when this many of them took space seen free before
+    fast_lag_s: float = 0.2  # with no scan free_lag_s old yet (a fresh tracker), one this old says what was free
     coast_scans: int = 10  # inconsistent fits a moving track keeps its last velocity through
     free_lag_s: float = 0.5  # the scan this long ago says which space was free
     free_margin_m: float = 0.1  # a return this much short of that scan's beam takes space seen free
@@ -51,6 +54,7 @@ class TrackerConfig:
     occlusion_m: float = 0.1  # a neighbouring beam this much nearer hides part of a cluster
     lost_after_s: float = 0.5  # a track unseen this long is forgotten
     radius_pad_m: float = 0.05  # added to the predicted disc's radius (centre and velocity error)
+    circle_rms_m: float = 0.01  # returns this close to a circle (RMS) give its center (a disc's), see circle_centers
 
     def __post_init__(self):
         for f in fields(self):
@@ -59,11 +63,14 @@ class TrackerConfig:
                 raise InputError(f"must be a finite number, got {value!r}", field=f"tracking.{f.name}")
             if value < 0:
                 raise InputError(f"must not be negative, got {value}", field=f"tracking.{f.name}")
-        for name in ("min_points", "history", "min_scans", "confirm_scans", "coast_scans", "free_points", "free_scans"):
+        for name in ("min_points", "history", "min_scans", "confirm_scans", "coast_scans", "free_points", "free_scans",
+                     "fast_scans", "fast_free_scans"):
             if int(getattr(self, name)) != getattr(self, name) or getattr(self, name) < 1:
                 raise InputError("must be an integer >= 1", field=f"tracking.{name}")
         if self.min_scans > self.history:
             raise InputError("must not exceed history", field="tracking.min_scans")
+        if self.fast_scans < 2:
+            raise InputError("must be at least 2 (a velocity needs two centers)", field="tracking.fast_scans")
 
 
 @dataclass(frozen=True)
@@ -72,6 +79,7 @@ class MovingObstacle:
     radius_m: float  # a disc round the visible returns, padded
     velocity: tuple[float, float]  # m/s, world frame
     track_id: int
+    speed_sigma_mps: float = 0.0  # standard error of the fitted velocity (the fit's RMS over the time spread)
 
 
 @dataclass
@@ -95,6 +103,7 @@ class _Track:
     swept: list[bool] = field(default_factory=list)  # per kept scan: it took space seen free before
     moving: bool = False
     rms_m: float = 0.0  # of the last fit
+    sigma_mps: float = 0.0  # the velocity's standard error in that fit
 
     def predicted(self, t: float) -> np.ndarray:
         return np.asarray(self.c[-1]) + self.velocity * (t - self.t[-1])
@@ -110,6 +119,7 @@ class Tracker:
         self._past: list = []  # recent scans: (stamp, points, world bearings, sensor xy, ranges)
         self._next_id = 0
         self._last_t: float | None = None
+        self.scans = 0  # scans since the reset: the controller drives slower while there are few
 
     def update(self, stamp_s: float, pose, ret: Returns) -> Observation:
         cfg = self.config
@@ -118,6 +128,7 @@ class Tracker:
         if self._last_t is not None and stamp_s == self._last_t:
             return self._observe_again(pose, ret)
         self._last_t = stamp_s
+        self.scans += 1
         seg = segment(ret, cfg.join_m, cfg.join_beams)
         xy = world_points(ret, pose)
         centers, widths, radii, members, hidden = cluster_shapes(xy, ret.ranges, ret.bearings, seg,
@@ -136,6 +147,8 @@ class Tracker:
         cfg = self.config
         out = np.zeros(k, dtype=bool)
         old = [p for p in self._past if p[0] <= t - cfg.free_lag_s]
+        if not old:  # a fresh tracker: the oldest scan, if old enough for a mover to have left its place
+            old = [p for p in self._past[:1] if p[0] <= t - cfg.fast_lag_s + 1e-6]
         if not old or k == 0:
             return out
         _, _, ob, opos, orng = old[-1]
@@ -219,6 +232,9 @@ class Tracker:
         close) keeps its last consistent velocity for up to coast_scans; a consistent fit below
         the threshold (it stopped) ends it after confirm_scans."""
         cfg = self.config
+        if len(k.t) < cfg.min_scans:
+            self._judge_young(k)
+            return
         swept = sum(k.swept[-cfg.min_scans:]) >= cfg.free_scans  # it takes space seen free before
         if not (swept or k.moving):
             k.good = 0
@@ -231,11 +247,11 @@ class Tracker:
                 del k.t[:-cfg.min_scans], k.c[:-cfg.min_scans], k.width[:-cfg.min_scans]
         if fit is None:
             return
-        vel, rms, steady = fit
+        vel, rms, steady, sigma = fit
         k.rms_m = rms
         speed = float(np.hypot(*vel))
         if steady and cfg.min_speed_mps < speed < cfg.max_speed_mps:
-            k.velocity = vel
+            k.velocity, k.sigma_mps = vel, sigma
             k.good, k.bad, k.coast = k.good + 1, 0, 0
             k.moving = k.moving or k.good >= cfg.confirm_scans
         elif steady and speed <= cfg.min_speed_mps:
@@ -247,8 +263,26 @@ class Tracker:
             if not k.moving or k.coast > cfg.coast_scans:
                 k.moving, k.velocity = False, vel
 
-    def _fit(self, k: _Track, n: int):
-        """(velocity (2,), RMS off the line, steady: enough scans, small RMS, stable width) or None.
+    def _judge_young(self, k: _Track) -> None:
+        """A track of fewer than min_scans scans (one just come into view, or any after a restart):
+        moving at once on a consistent fit over fast_scans or more when fast_free_scans of its
+        scans took space seen free before; the free-space test is what keeps static objects
+        static (see _swept), the longer rules of _judge take over at min_scans."""
+        cfg = self.config
+        if not (k.moving or sum(k.swept) >= cfg.fast_free_scans):
+            return
+        fit = self._fit(k, len(k.t), cfg.fast_scans)
+        if fit is None:
+            return
+        vel, rms, steady, sigma = fit
+        if steady and cfg.min_speed_mps < float(np.hypot(*vel)) < cfg.max_speed_mps:
+            k.velocity, k.sigma_mps, k.rms_m, k.moving = vel, sigma, rms, True
+        elif not k.moving:
+            k.velocity = vel  # not moving: only the association's prediction reads it
+
+    def _fit(self, k: _Track, n: int, min_n: int | None = None):
+        """(velocity (2,), RMS off the line, steady: enough scans (min_n, else min_scans), small RMS,
+        stable width, the velocity's standard error) or None.
         Least squares over at most `history` points: plain floats are quicker than numpy here."""
         cfg = self.config
         if len(k.t) < max(n, 2):
@@ -265,8 +299,9 @@ class Tracker:
         sq = sum((c[0] - xm - (t - tm) * vx) ** 2 + (c[1] - ym - (t - tm) * vy) ** 2 for t, c in zip(ts, cs))
         rms = math.sqrt(sq / n)
         w = k.width[-n:]
-        steady = n >= cfg.min_scans and rms <= cfg.max_residual_m and max(w) - min(w) <= cfg.max_width_spread_m
-        return np.array([vx, vy]), rms, steady
+        steady = (n >= (cfg.min_scans if min_n is None else min_n) and rms <= cfg.max_residual_m
+                  and max(w) - min(w) <= cfg.max_width_spread_m)
+        return np.array([vx, vy]), rms, steady, rms / math.sqrt(var)
 
     def _observation(self, t: float, centers: np.ndarray, members: np.ndarray, n_points: int) -> Observation:
         moving, mask = [], np.zeros(n_points, dtype=bool)
@@ -274,7 +309,8 @@ class Tracker:
             k = self._tracks[self._match[j]]
             if k.moving:
                 c = k.c[-1]
-                moving.append(MovingObstacle(c, k.radius_m, (float(k.velocity[0]), float(k.velocity[1])), k.track_id))
+                moving.append(MovingObstacle(c, k.radius_m, (float(k.velocity[0]), float(k.velocity[1])), k.track_id,
+                                             float(k.sigma_mps)))
                 mask |= members == j
         self._last_obs = Observation(moving, mask, int(centers.shape[0]))
         return self._last_obs
@@ -348,9 +384,45 @@ def cluster_shapes(xy: np.ndarray, ranges: np.ndarray, bearings: np.ndarray, lab
     remap[ids] = np.arange(ids.size)
     members = remap[labels]
     ok = members >= 0
+    # A cluster whose returns lie on a circle (a disc, a leg, a person) has that circle's center: exact
+    # whichever beams hit it, where the pushed centroid jumps by a beam's share as beams come and go
+    # (0.3 m/s read as 0.4 from 3 scans); faces and corners fit no circle and keep the pushed centroid.
+    fit = circle_centers(xy[ok], members[ok], ids.size, centers, sensor, cfg)
+    centers[fit[0]] = fit[1]
     rad = np.zeros(ids.size)
     np.maximum.at(rad, members[ok], np.hypot(xy[ok, 0] - centers[members[ok], 0], xy[ok, 1] - centers[members[ok], 1]))
     return centers, width[ids], rad, members, occluded[ids]
+
+
+def circle_centers(xy: np.ndarray, members: np.ndarray, k: int, near: np.ndarray, sensor: np.ndarray,
+                   cfg: TrackerConfig) -> tuple[np.ndarray, np.ndarray]:
+    """Clusters (indices) whose returns fit a circle (Kasa's algebraic fit, all clusters at once) and
+    those circles' centers: at least 4 returns, radius up to max_width_m / 2, RMS off the circle
+    within circle_rms_m, the center behind the visible arc (further from the sensor than `near`)."""
+    if k == 0:
+        return np.zeros(0, dtype=np.intp), np.zeros((0, 2))
+    n = np.bincount(members, minlength=k).astype(float)
+    mx, my = (np.bincount(members, xy[:, i], k) / np.maximum(n, 1) for i in (0, 1))
+    x, y = xy[:, 0] - mx[members], xy[:, 1] - my[members]  # about each centroid: well conditioned
+    z = x * x + y * y
+    s = {name: np.bincount(members, val, k) for name, val in
+         (("xx", x * x), ("xy", x * y), ("yy", y * y), ("xz", x * z), ("yz", y * z), ("z", z))}
+    # with centred x, y (Σx = Σy = 0) the normal equations of x² + y² = a·x + b·y + c split:
+    det = s["xx"] * s["yy"] - s["xy"] ** 2
+    good = (n >= 4) & (det > 1e-12)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        a = np.where(good, (s["xz"] * s["yy"] - s["yz"] * s["xy"]) / det, 0.0)
+        b = np.where(good, (s["yz"] * s["xx"] - s["xz"] * s["xy"]) / det, 0.0)
+        c = s["z"] / np.maximum(n, 1)
+        r = np.sqrt(np.maximum(c + 0.25 * (a * a + b * b), 0.0))
+    ox, oy = 0.5 * a, 0.5 * b
+    res = np.hypot(x - ox[members], y - oy[members]) - r[members]
+    rms = np.sqrt(np.bincount(members, res * res, k) / np.maximum(n, 1))
+    center = np.column_stack((mx + ox, my + oy))
+    behind = (np.hypot(center[:, 0] - sensor[0], center[:, 1] - sensor[1])
+              > np.hypot(near[:, 0] - sensor[0], near[:, 1] - sensor[1]) - r)
+    keep = np.flatnonzero(good & (r <= 0.5 * cfg.max_width_m) & (rms <= cfg.circle_rms_m) & behind)
+    return keep, center[keep]
 
 
 def _occluded(r: np.ndarray, b: np.ndarray, labels: np.ndarray, nl: int, margin_m: float) -> np.ndarray:
@@ -371,7 +443,7 @@ def _occluded(r: np.ndarray, b: np.ndarray, labels: np.ndarray, nl: int, margin_
 
 def stopped(m: MovingObstacle) -> MovingObstacle:
     """The same track held still where it is now: the hypothesis that it stops or turns back."""
-    return MovingObstacle(m.center, m.radius_m, (0.0, 0.0), m.track_id)
+    return MovingObstacle(m.center, m.radius_m, (0.0, 0.0), m.track_id, m.speed_sigma_mps)
 
 
 def predicted_clearance(query: np.ndarray, tau_s: np.ndarray, moving: list[MovingObstacle],

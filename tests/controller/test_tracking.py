@@ -135,11 +135,11 @@ def test_braking_check_also_holds_a_track_still_where_it_is(hold):
 
 @pytest.mark.parametrize("margin", [0.3, 100.0])
 def test_goes_on_through_rather_than_stopping_in_a_tracks_way(margin):
-    # The robot at 1.2 m/s; a disc comes down 2.2 m ahead at 0.5 m/s, 2.9 m off the robot's line. Every
+    # The robot at 1.2 m/s; a disc comes down 2.1 m ahead at 0.5 m/s, 2.9 m off the robot's line. Every
     # braking path (1.9 m) ends in its lane and is run into; held on at 1.2 m/s the robot is across
     # long before the disc gets there. With pass_margin_m 0.3 it goes on through, with a margin no
     # pair can keep it evades (brakes).
-    world = World(walls=ROOM, movers=[(3.88, 3.6, 0.3, 0.0, -0.5)])
+    world = World(walls=ROOM, movers=[(3.8, 3.6, 0.3, 0.0, -0.5)])
     ctrl = make_controller("idwa", ControllerConfig(pass_margin_m=margin))
     path = [(0.0, 0.0), (11.0, 0.0)]
     for k in range(15):

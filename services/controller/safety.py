@@ -1,0 +1,99 @@
+"""Braking admissibility (ours, beyond the paper; `ControllerConfig(braking_admissibility=True)`).
+
+A candidate (v, ω) is admissible only if the robot, holding it for one control period and then
+braking at the base's limit vb along its arc, comes to a halt
+
+- before any static lidar point: the stopping distance v·Δt + v²/(2·vb) fits into the free arc
+  length (the arc before the first pose within the contact margin), which is (24) read as in
+  Fox et al. (`window.admissible`), checked here on its own so that the rule stands in one place;
+- and outside the swept area of every tracked mover: at each time τ of the braking path (and for
+  `stop_wait_s` after the halt) the robot's pose must keep the contact margin off the capsule the
+  mover sweeps over [τ, τ + sweep_ahead_s] at its tracked velocity, the capsule's radius grown with
+  time by the fixed growth plus k·σ_v of the track's fitted velocity (the tracker's uncertainty).
+  A time-to-collision test: nothing the controller knows can reach the robot within sweep_ahead_s
+  of any moment of its braking path.
+
+"Nearer than now" stays lenient (a pose no nearer to the capsule than the current one is no
+contact), so a robot already inside a margin may still turn or drive out of it.
+When no candidate passes, the controller brakes at the limit along its current arc: the braking
+path the last step found admissible. It never drives on.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from wolfnav.controller.tracking import MovingObstacle
+
+
+def stopping_distance(v: np.ndarray, dt: float, decel_mps2: float) -> np.ndarray:
+    """Arc length (N,) to a halt: one period held at v, then braking at decel_mps2."""
+    vv = np.maximum(np.asarray(v, dtype=float), 0.0)
+    return vv * dt + vv * vv / (2.0 * decel_mps2)
+
+
+def can_stop(free_m: np.ndarray, v: np.ndarray, dt: float, decel_mps2: float) -> np.ndarray:
+    """(N,) bool: the stopping distance fits into the free arc length (+inf: nothing ahead)."""
+    return stopping_distance(v, dt, decel_mps2) <= np.asarray(free_m, dtype=float) + 1e-9
+
+
+def braking_path(local: np.ndarray, v: np.ndarray, dt: float, decel_mps2: float,
+                 extra_s: float) -> tuple[np.ndarray, np.ndarray]:
+    """Robot-frame positions (N, K + 1, 2) and their times (K + 1,) while each candidate is held one
+    period, braked to a halt at decel_mps2 along its own arc and then stands for extra_s.
+
+    Taken from the constant-(v, ω) rollout `local` (N, T + 1, 3) at the nearest step of the arc
+    length travelled (the braking arc lies within the 3 s rollout below 2.3 m/s)."""
+    t1 = local.shape[1] - 1
+    vv = np.maximum(v, 0.0)
+    stop_s = dt + float(vv.max(initial=0.0)) / decel_mps2
+    k = int(math.ceil((stop_s + extra_s) / dt - 1e-9))
+    tau = dt * np.arange(k + 1)
+    tb = np.minimum(np.maximum(tau[None, :] - dt, 0.0), (vv / decel_mps2)[:, None])  # braking time
+    arc = vv[:, None] * np.minimum(tau, dt)[None, :] + vv[:, None] * tb - 0.5 * decel_mps2 * tb * tb
+    step = np.where(vv > 0, vv * dt, 1.0)[:, None]
+    idx = np.clip(np.rint(arc / step), 0, t1).astype(np.intp)
+    xy = np.stack((np.take_along_axis(local[..., 0], idx, axis=1),
+                   np.take_along_axis(local[..., 1], idx, axis=1)), axis=-1)
+    return xy, tau
+
+
+def swept_clearance(xy: np.ndarray, tau_s: np.ndarray, moving: list[MovingObstacle], pose,
+                    ahead_s: float, growth_mps: float, sigma_k: float) -> np.ndarray:
+    """Surface distance (N, K + 1) from robot-frame positions xy (N, K + 1, 2) at times tau_s to the
+    capsule each mover sweeps over [τ, τ + ahead_s]: the segment from center + v·τ to
+    center + v·(τ + ahead_s), radius r + (growth_mps + sigma_k·σ_v)·(τ + ahead_s). +inf without
+    movers. All candidates and times at once, one mover at a time."""
+    out = np.full(xy.shape[:-1], np.inf)
+    if not moving:
+        return out
+    x0, y0, th = pose
+    c, s = math.cos(th), math.sin(th)
+    px, py = xy[..., 0], xy[..., 1]
+    for m in moving:
+        ex, ey = m.center[0] - x0, m.center[1] - y0
+        cx, cy = c * ex + s * ey, -s * ex + c * ey  # into the robot frame
+        vx, vy = c * m.velocity[0] + s * m.velocity[1], -s * m.velocity[0] + c * m.velocity[1]
+        ax, ay = cx + vx * tau_s, cy + vy * tau_s  # (K + 1,) the capsule's start at each time
+        dx, dy = vx * ahead_s, vy * ahead_s  # its axis, the same at every time
+        len2 = dx * dx + dy * dy
+        rx, ry = px - ax, py - ay
+        u = np.clip((rx * dx + ry * dy) / len2, 0.0, 1.0) if len2 > 0 else np.zeros_like(rx)
+        d = np.hypot(rx - u * dx, ry - u * dy)
+        grow = (growth_mps + sigma_k * m.speed_sigma_mps) * (tau_s + ahead_s)
+        np.minimum(out, d - (m.radius_m + grow), out=out)
+    return out
+
+
+def mover_admissible(local: np.ndarray, v: np.ndarray, dt: float, decel_mps2: float, extra_s: float,
+                     moving: list[MovingObstacle], pose, robot_radius_m: float, margin_m: float,
+                     ahead_s: float, growth_mps: float, sigma_k: float) -> np.ndarray:
+    """(N,) bool: the candidate's braking path (and its halt for extra_s) keeps margin_m off the
+    swept capsule of every mover, or at least gets no nearer to it than the robot is now."""
+    if not moving:
+        return np.ones(v.shape[0], dtype=bool)
+    xy, tau = braking_path(local, v, dt, decel_mps2, extra_s)
+    d = swept_clearance(xy, tau, moving, pose, ahead_s, growth_mps, sigma_k) - robot_radius_m
+    hit = (d[:, 1:] <= margin_m) & (d[:, 1:] < d[:, :1] - 1e-9)
+    return ~hit.any(axis=1)
