@@ -14,7 +14,9 @@ Methods, each one lockstep `wolfnav run` (`--rate 0`) per count and seed:
   (formula 29 and formulas 30 to 32), so that each addition is measured on its own;
 - `fusion-paper`: the fusion as the paper has it, without our lidar-tracked moving-obstacle
   prediction (`--no-predict-motion`), and `dwa-predict`: plain dwa with it, so that our
-  improvement is shown side by side with the paper's version for both controllers.
+  improvement is shown side by side with the paper's version for both controllers;
+- `fusion-safe` (not in the default set): the fusion with `--braking-admissibility` (controller
+  README, "Braking admissibility").
 
 A run ends at the goal, at the first collision (the `run` default: a collision fails the job) or at
 the sim timeout. Table per method × count: success rate (reached; a collision ends the run, so
@@ -50,13 +52,16 @@ METHODS = {  # name -> (controller, extra run flags)
     "fusion-no-path-offset": ("idwa", ("--no-path-offset",)),
     "fusion-paper": ("idwa", ("--no-predict-motion",)),
     "dwa-predict": ("dwa", ("--predict-motion",)),
+    "fusion-safe": ("idwa", ("--braking-admissibility",)),
 }
+DEFAULT_METHODS = ("dwa", "fusion", "fusion-no-adaptive-speed", "fusion-no-path-offset", "fusion-paper", "dwa-predict")
 MAX_COUNT = 6
 STATIC_NAME = "paper-s2-static"
 COLUMNS = ["method", "count", "scenario", "runs", "errors", "success", "collided", "path_m", "path_std_m", "time_s",
            "min_clear_m", "mean_clear_m"]
 COLORS = {"dwa": "tab:blue", "fusion": "tab:red", "fusion-no-adaptive-speed": "tab:green",
-          "fusion-no-path-offset": "tab:purple", "fusion-paper": "tab:orange", "dwa-predict": "tab:cyan"}
+          "fusion-no-path-offset": "tab:purple", "fusion-paper": "tab:orange", "dwa-predict": "tab:cyan",
+          "fusion-safe": "tab:brown"}
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
@@ -65,7 +70,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help="start the seeds at S instead of 0 (S .. S+N-1), to report on seeds not tuned on")
     p.add_argument("--counts", default="0,1,2,3,4,5,6",
                    help="numbers of moving obstacles, comma-separated, each in 0..6 (default 0,1,2,3,4,5,6)")
-    p.add_argument("--methods", default=",".join(METHODS), help=f"comma-separated (default {','.join(METHODS)})")
+    p.add_argument("--methods", default=",".join(DEFAULT_METHODS),
+                   help=f"comma-separated of {', '.join(METHODS)} (default {','.join(DEFAULT_METHODS)})")
     p.add_argument("--out", default="logs/bench", help="folder for JSON, PNGs and recordings (default logs/bench)")
     p.add_argument("--jobs", type=int, default=2, help="runs at once (default 2, right for 2 cores)")
     p.add_argument("--timeout", type=float, default=120.0, metavar="S", help="sim seconds per run (default 120)")

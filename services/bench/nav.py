@@ -13,6 +13,7 @@ Methods, each a lockstep `wolfnav run` (`--rate 0`, deterministic):
     gsgwo+idwa               ours: GSGWO plan, IDWA with the lidar-tracked motion prediction
     gsgwo-paper+idwa-paper   the paper's fusion (Sec. 6) as published: `--no-predict-motion`
     dwa                      plain DWA (Sec. 4) heading for the goal
+    gsgwo+idwa-safe          ours with --braking-admissibility (asked for by name only)
 
 `--jobs` runs go at once (default: the machine's cores), each in a worker process that runs
 `wolfnav run` (its own launcher, router and services) and judges the recording it wrote
@@ -50,7 +51,9 @@ METHODS = {  # name -> (planner, controller, extra run flags)
     "gsgwo+idwa": ("gsgwo", "idwa", ()),
     "gsgwo-paper+idwa-paper": ("gsgwo", "idwa", ("--no-predict-motion",)),
     "dwa": ("gsgwo", "dwa", ()),
+    "gsgwo+idwa-safe": ("gsgwo", "idwa", ("--braking-admissibility",)),  # opt-in: not in the default set
 }
+DEFAULT_METHODS = ("gsgwo+idwa", "gsgwo-paper+idwa-paper", "dwa")
 BARN_METHODS = ("gsgwo+idwa",)
 BARN_TIMEOUT_S = 100.0  # BARN's rule: the goal within 100 s
 # The ICRA BARN Challenge's move_base DWA baseline (50 worlds x 10 runs), see bench/data/README.md
@@ -128,7 +131,7 @@ def world_files(args, folder: Path) -> list[Path]:
 
 def parse_methods(text: str | None, barn: bool) -> list[str]:
     if not text:
-        return list(BARN_METHODS if barn else METHODS)
+        return list(BARN_METHODS if barn else DEFAULT_METHODS)
     methods = [s.strip() for s in text.split(",") if s.strip()]
     bad = [s for s in methods if s not in METHODS]
     if bad or not methods:

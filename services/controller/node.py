@@ -50,6 +50,9 @@ def add_variant_arguments(p: argparse.ArgumentParser) -> None:
                    help="no moving-obstacle prediction (the paper's IDWA; the default for dwa)")
     g.add_argument("--predict-motion", dest="predict_motion", action="store_true",
                    help="predict lidar-tracked moving obstacles (ours; the default for idwa)")
+    p.add_argument("--braking-admissibility", action="store_true",
+                   help="ours, an addition: a pair only if the robot can halt at its braking limit before every "
+                        "static point and outside every tracked mover's swept area; else brake (never go on through)")
 
 
 def variant_flags(args: argparse.Namespace) -> list[str]:
@@ -61,6 +64,8 @@ def variant_flags(args: argparse.Namespace) -> list[str]:
         flags.append("--no-path-offset")
     if args.predict_motion is not None:
         flags.append("--predict-motion" if args.predict_motion else "--no-predict-motion")
+    if getattr(args, "braking_admissibility", False):
+        flags.append("--braking-admissibility")
     return flags
 
 
@@ -80,7 +85,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 def make_config(args: argparse.Namespace) -> ControllerConfig:
     """The ControllerConfig the options describe; InputError naming the option on a bad value."""
     cfg = ControllerConfig(adaptive_speed=not args.no_adaptive_speed, path_offset=not args.no_path_offset,
-                           predict_motion=getattr(args, "predict_motion", None))
+                           predict_motion=getattr(args, "predict_motion", None),
+                           braking_admissibility=bool(getattr(args, "braking_admissibility", False)))
     if args.scenario:
         if args.robot_radius is not None or args.goal_tolerance is not None:
             raise InputError("give either --scenario or --robot-radius/--goal-tolerance, not both",

@@ -57,8 +57,8 @@ def test_suite_one_seed_one_count(tmp_path):
     (out,) = tmp_path.glob("dynamic-*.json")
     doc = json.loads(out.read_text())
     assert doc["suite"] == "dynamic" and doc["counts"] == [1] and doc["seeds"] == 1
-    assert {r["method"] for r in doc["rows"]} == set(dynamic.METHODS)
-    assert len(doc["runs"]) == len(dynamic.METHODS)
+    assert {r["method"] for r in doc["rows"]} == set(dynamic.DEFAULT_METHODS)
+    assert len(doc["runs"]) == len(dynamic.DEFAULT_METHODS)
     for row in doc["rows"]:
         assert 0.0 <= row["success"] <= 1.0 and 0.0 <= row["collided"] <= 1.0
         for key in ("path_m", "path_std_m", "time_s", "min_clear_m", "mean_clear_m"):
@@ -67,7 +67,7 @@ def test_suite_one_seed_one_count(tmp_path):
     for run in doc["runs"]:
         assert "error" not in run and run["exit_code"] in (0, 1)
     stem = out.stem
-    for png in [f"{stem}-fig10.png"] + [f"{stem}-fig9-{m}.png" for m in dynamic.METHODS]:
+    for png in [f"{stem}-fig10.png"] + [f"{stem}-fig9-{m}.png" for m in dynamic.DEFAULT_METHODS]:
         assert (tmp_path / png).stat().st_size > 1000, png
     assert list((tmp_path).glob("dynamic-*/*.mcap")), "recordings kept"
 

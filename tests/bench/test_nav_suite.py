@@ -45,7 +45,7 @@ def test_barn_archive_has_the_250_worlds_with_their_shortest_length(tmp_path):
 
 def test_methods_worlds_and_rows():
     assert nav.parse_methods(None, barn=True) == ["gsgwo+idwa"]
-    assert nav.parse_methods(None, barn=False) == list(nav.METHODS)
+    assert nav.parse_methods(None, barn=False) == list(nav.DEFAULT_METHODS)
     with pytest.raises(InputError):
         nav.parse_methods("gsgwo+idwa,vfh", barn=False)
     with pytest.raises(InputError):
