@@ -86,6 +86,7 @@ class ControllerConfig:
     braking_admissibility: bool = False
     sweep_ahead_s: float = 1.0  # the swept area at time τ: where the mover goes over [τ, τ + this]
     uncertainty_k: float = 2.0  # the swept area grows by this many standard errors of the track's velocity
+    sweep_buffer_m: float = 0.2  # pairs keeping this much beyond the contact margin off swept areas come first
 
     def __post_init__(self):
         for f in fields(self):

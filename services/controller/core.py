@@ -184,7 +184,7 @@ class Controller:
             return ok, contact
 
         ok, contact = admissible(clearance)
-        evade, passing, relaxed = None, False, False
+        evade, backoff, passing, relaxed = None, None, False, False
         if moving and cfg.braking_admissibility:
             tau = dt * np.arange(local.shape[1])
             pred = tracking.predicted_clearance(local[..., :2], tau, moving, inp.pose, reach_m,
@@ -194,14 +194,21 @@ class Controller:
             ok, contact = admissible(clearance)
             held = cfg.stop_hypothesis and v0 > cfg.stop_hypothesis_above_mps
             hypotheses = moving + [tracking.stopped(m) for m in moving] if held else moving
-            halts = safety.mover_admissible(local, v, dt, lim.max_decel_mps2, cfg.stop_wait_s, hypotheses, inp.pose,
-                                            cfg.robot_radius_m, cfg.contact_margin_m, cfg.sweep_ahead_s,
-                                            cfg.prediction_growth_mps, cfg.uncertainty_k)
-            ok &= halts
+            halts, roomy, swept_off = safety.mover_admissible(
+                local, v, dt, lim.max_decel_mps2, cfg.stop_wait_s, hypotheses, inp.pose, cfg.robot_radius_m,
+                cfg.contact_margin_m, cfg.sweep_ahead_s, cfg.prediction_growth_mps, cfg.uncertainty_k,
+                cfg.sweep_buffer_m)
+            # Preferred: a buffer beyond the margin, so that the next step's slightly different prediction
+            # still leaves the chosen pair's braking path admissible (it is the path the base brakes along)
+            ok = ok & roomy if (ok & roomy).any() else ok & halts
             if not ok.any():
                 # held on, every pair meets a predicted disc within contact_time_s, but some can still
                 # halt outside every swept area: the best of those (the next step may brake)
                 ok, relaxed = ok_static & halts, True
+            if not ok.any() and v0 <= lim.max_decel_mps2 * dt + 1e-9 and ok_static.any():
+                # halted inside a swept area, a mover coming: back off along the safest direction
+                # (standing there, paper-dyn-2 seed 3 was run into by a box at 0.4 m/s)
+                backoff = np.where(ok_static, swept_off, -np.inf)
         elif moving:
             tau = dt * np.arange(local.shape[1])
             pred = tracking.predicted_clearance(local[..., :2], tau, moving, inp.pose, reach_m,
@@ -248,6 +255,12 @@ class Controller:
                          next_target=None if final else np.asarray(next_target, dtype=float),
                          v_max_mps=lim.max_speed_mps, path=self._path, xi=1.0 if xi is None else xi)
 
+        if backoff is not None:
+            best = int(np.argmax(backoff))
+            return Output(inp.stamp_s, Status.NO_ADMISSIBLE, float(v[best]), float(w[best]), cand.poses[best],
+                          reason=f"halted inside a mover's swept area: backing off along the safest direction "
+                                 f"({float(backoff[best]):+.2f} m off it)",
+                          local_goal=tuple(map(float, target)), xi=xi, candidates=cand, moving=moving)
         if evade is not None:  # no stop is safe from a moving track: the candidate that keeps furthest off
             best = int(np.argmax(evade))
             return Output(inp.stamp_s, Status.NO_ADMISSIBLE, float(v[best]), float(w[best]), cand.poses[best],

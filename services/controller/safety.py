@@ -16,7 +16,10 @@ braking at the base's limit vb along its arc, comes to a halt
 "Nearer than now" stays lenient (a pose no nearer to the capsule than the current one is no
 contact), so a robot already inside a margin may still turn or drive out of it.
 When no candidate passes, the controller brakes at the limit along its current arc: the braking
-path the last step found admissible. It never drives on.
+path the last step found admissible. It never drives on. Once halted (v ≤ vb·Δt) inside a mover's
+swept area it backs off along the safest direction: of the pairs free of static points, the one
+whose braking path keeps furthest off the capsules (Table 4 has v_min = 0, so forward or turning,
+at the speeds the window allows from a halt).
 """
 from __future__ import annotations
 
@@ -88,12 +91,18 @@ def swept_clearance(xy: np.ndarray, tau_s: np.ndarray, moving: list[MovingObstac
 
 def mover_admissible(local: np.ndarray, v: np.ndarray, dt: float, decel_mps2: float, extra_s: float,
                      moving: list[MovingObstacle], pose, robot_radius_m: float, margin_m: float,
-                     ahead_s: float, growth_mps: float, sigma_k: float) -> np.ndarray:
+                     ahead_s: float, growth_mps: float, sigma_k: float, buffer_m: float = 0.0):
     """(N,) bool: the candidate's braking path (and its halt for extra_s) keeps margin_m off the
-    swept capsule of every mover, or at least gets no nearer to it than the robot is now."""
+    swept capsule of every mover, or at least gets no nearer to it than the robot is now; the same
+    with margin_m + buffer_m; and (N,) the least clearance to the capsules along that path (+inf
+    without movers)."""
     if not moving:
-        return np.ones(v.shape[0], dtype=bool)
+        ones = np.ones(v.shape[0], dtype=bool)
+        return ones, ones, np.full(v.shape[0], np.inf)
     xy, tau = braking_path(local, v, dt, decel_mps2, extra_s)
     d = swept_clearance(xy, tau, moving, pose, ahead_s, growth_mps, sigma_k) - robot_radius_m
-    hit = (d[:, 1:] <= margin_m) & (d[:, 1:] < d[:, :1] - 1e-9)
-    return ~hit.any(axis=1)
+    later, now = d[:, 1:], d[:, :1]
+    nearer = later < now - 1e-9
+    ok = ~((later <= margin_m) & nearer).any(axis=1)
+    roomy = ~((later <= margin_m + buffer_m) & nearer).any(axis=1)
+    return ok, roomy, later.min(axis=1)

@@ -70,7 +70,7 @@ def admissible_against(m, v0: float, w=(0.0,)):
     local = window.rollout(v, w, cfg.control_period_s, cfg.steps)
     return safety.mover_admissible(local, v, cfg.control_period_s, cfg.limits.max_decel_mps2, cfg.stop_wait_s,
                                    [m], (0.0, 0.0, 0.0), R, cfg.contact_margin_m, cfg.sweep_ahead_s,
-                                   cfg.prediction_growth_mps, cfg.uncertainty_k)
+                                   cfg.prediction_growth_mps, cfg.uncertainty_k)[0]
 
 
 def test_a_mover_crossing_ahead_rejects_the_rollout_that_would_meet_it():
@@ -110,7 +110,7 @@ def test_with_nothing_admissible_the_base_brakes_and_never_drives_on():
         pose = (1.2 * t, 0.0, 0.0)
         out = ctrl.step(Input(t, pose, (1.2, 0.0), world.at(t).scan(pose, t), None, path))
     assert out.moving
-    assert "going on through" not in out.reason and "evading" not in out.reason
+    assert "going on through" not in out.reason and "evading" not in out.reason and "backing" not in out.reason
     if out.status == "no_admissible":
         assert out.v == pytest.approx(1.2 - SAFE.limits.max_decel_mps2 * SAFE.control_period_s)
 
