@@ -1,6 +1,7 @@
 """`wolfnav bench perf --only control`: one IDWA control step, 360 beams, cluttered scan, default sampling.
 
-Two rows: the paper's IDWA (predict_motion off) and ours with the tracker on, in the same room with
+Three rows: the paper's IDWA (predict_motion off), ours with the tracker on, and that with the opt-in
+braking admissibility, in the same room with
 three discs moving at 0.3 to 0.5 m/s, so that every step tracks clusters and predicts moving
 obstacles along the rollouts (stamps advance by the scan period; recovery kept out of the timing)."""
 from __future__ import annotations
@@ -41,9 +42,9 @@ def room_scan(pose, t: float, discs: np.ndarray, movers: np.ndarray, beams: int 
 
 def measure(quick: bool = False) -> list[dict]:
     rows = []
-    for predict in (False, True):
+    for predict, safe in ((False, False), (True, False), (True, True)):
         rng = np.random.default_rng(7)
-        cfg = ControllerConfig(predict_motion=predict)
+        cfg = ControllerConfig(predict_motion=predict, braking_admissibility=safe)
         ctrl = make_controller("idwa", cfg)
         path = [(0.0, 0.0), (2.0, 1.0), (4.0, 3.5), (8.0, 8.0)]
         discs = [(cx, cy, r) for (cx, cy), r in zip(rng.uniform(-3.5, 3.5, (12, 2)), rng.uniform(0.15, 0.5, 12))
@@ -69,10 +70,12 @@ def measure(quick: bool = False) -> list[dict]:
                 with_tracks += bool(out.moving)
         stats = percentiles(samples, scale=1e3)
         cand = cfg.v_samples * cfg.w_samples
-        what = "idwa + motion prediction" if predict else "idwa (paper, no prediction)"
+        what = ("idwa + motion prediction" + (" + braking admissibility" if safe else "") if predict
+                else "idwa (paper, no prediction)")
         note = (f"{what}, {cand} candidates x {cfg.steps} steps, 360 beams, n={stats['n']}, {ok} of them ok, "
                 f"{with_tracks} with moving tracks")
-        rows.append({"metric": "control step" + (" (tracking)" if predict else ""), "median": stats["median"],
+        label = " (tracking, braking admissibility)" if safe else " (tracking)" if predict else ""
+        rows.append({"metric": "control step" + label, "median": stats["median"],
                      "p99": stats["p99"], "value": stats["mean"], "unit": "ms", "target": f"p99 < {TARGET_P99_MS:g}",
                      "note": note})
     return rows

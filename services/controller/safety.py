@@ -27,6 +27,7 @@ import math
 
 import numpy as np
 
+from wolfnav.controller import window
 from wolfnav.controller.tracking import MovingObstacle
 
 
@@ -39,27 +40,6 @@ def stopping_distance(v: np.ndarray, dt: float, decel_mps2: float) -> np.ndarray
 def can_stop(free_m: np.ndarray, v: np.ndarray, dt: float, decel_mps2: float) -> np.ndarray:
     """(N,) bool: the stopping distance fits into the free arc length (+inf: nothing ahead)."""
     return stopping_distance(v, dt, decel_mps2) <= np.asarray(free_m, dtype=float) + 1e-9
-
-
-def braking_path(local: np.ndarray, v: np.ndarray, dt: float, decel_mps2: float,
-                 extra_s: float) -> tuple[np.ndarray, np.ndarray]:
-    """Robot-frame positions (N, K + 1, 2) and their times (K + 1,) while each candidate is held one
-    period, braked to a halt at decel_mps2 along its own arc and then stands for extra_s.
-
-    Taken from the constant-(v, ω) rollout `local` (N, T + 1, 3) at the nearest step of the arc
-    length travelled (the braking arc lies within the 3 s rollout below 2.3 m/s)."""
-    t1 = local.shape[1] - 1
-    vv = np.maximum(v, 0.0)
-    stop_s = dt + float(vv.max(initial=0.0)) / decel_mps2
-    k = int(math.ceil((stop_s + extra_s) / dt - 1e-9))
-    tau = dt * np.arange(k + 1)
-    tb = np.minimum(np.maximum(tau[None, :] - dt, 0.0), (vv / decel_mps2)[:, None])  # braking time
-    arc = vv[:, None] * np.minimum(tau, dt)[None, :] + vv[:, None] * tb - 0.5 * decel_mps2 * tb * tb
-    step = np.where(vv > 0, vv * dt, 1.0)[:, None]
-    idx = np.clip(np.rint(arc / step), 0, t1).astype(np.intp)
-    xy = np.stack((np.take_along_axis(local[..., 0], idx, axis=1),
-                   np.take_along_axis(local[..., 1], idx, axis=1)), axis=-1)
-    return xy, tau
 
 
 def swept_clearance(xy: np.ndarray, tau_s: np.ndarray, moving: list[MovingObstacle], pose,
@@ -99,7 +79,7 @@ def mover_admissible(local: np.ndarray, v: np.ndarray, dt: float, decel_mps2: fl
     if not moving:
         ones = np.ones(v.shape[0], dtype=bool)
         return ones, ones, np.full(v.shape[0], np.inf)
-    xy, tau = braking_path(local, v, dt, decel_mps2, extra_s)
+    xy, tau = window.braking_path(local, v, dt, decel_mps2, extra_s)
     d = swept_clearance(xy, tau, moving, pose, ahead_s, growth_mps, sigma_k) - robot_radius_m
     later, now = d[:, 1:], d[:, :1]
     nearer = later < now - 1e-9

@@ -23,6 +23,7 @@ from dataclasses import dataclass, field, fields
 import numpy as np
 
 from wolfnav.controller.density import Returns
+from wolfnav.controller.window import braking_path
 from wolfnav.errors import InputError
 
 
@@ -497,19 +498,6 @@ def braking_clearance(local: np.ndarray, v: np.ndarray, dt: float, decel_mps2: f
     period and then braked to a halt at decel_mps2 along its own arc, and for extra_s after the halt
     (something moving keeps coming at a stopped robot), K = steps of dt over that time.
 
-    The poses come from the candidate's constant-(v, ω) rollout local (N, T + 1, 3), taken at the
-    nearest step of the arc length travelled: the braking arc (v·Δt + v²/(2·vb)) always lies within
-    the 3 s rollout below 2.3 m/s."""
-    t1 = local.shape[1] - 1
-    vv = np.maximum(v, 0.0)
-    stop_s = dt + float(vv.max(initial=0.0)) / decel_mps2
-    k = int(math.ceil((stop_s + extra_s) / dt))
-    tau = dt * np.arange(k + 1)
-    tb = np.maximum(tau[None, :] - dt, 0.0)  # braking time after the held period
-    tb = np.minimum(tb, (vv / decel_mps2)[:, None])
-    arc = vv[:, None] * np.minimum(tau, dt)[None, :] + vv[:, None] * tb - 0.5 * decel_mps2 * tb * tb
-    step = np.where(vv > 0, vv * dt, 1.0)[:, None]
-    idx = np.clip(np.rint(arc / step), 0, t1).astype(np.intp)
-    xy = np.stack((np.take_along_axis(local[..., 0], idx, axis=1), np.take_along_axis(local[..., 1], idx, axis=1)),
-                  axis=-1)
+    The poses come from the candidate's constant-(v, ω) rollout (window.braking_path)."""
+    xy, tau = braking_path(local, v, dt, decel_mps2, extra_s)
     return predicted_clearance(xy, tau, moving, pose, reach_m, growth_mps)

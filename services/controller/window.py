@@ -126,6 +126,27 @@ def brake_rollout(v: float, w: float, lim: RobotLimits, dt: float, steps: int,
     return poses
 
 
+def braking_path(local: np.ndarray, v: np.ndarray, dt: float, decel_mps2: float,
+                 extra_s: float) -> tuple[np.ndarray, np.ndarray]:
+    """Robot-frame positions (N, K + 1, 2) and their times (K + 1,) while each candidate is held one
+    period, braked to a halt at decel_mps2 along its own arc and then stands for extra_s.
+
+    Taken from the constant-(v, ω) rollout `local` (N, T + 1, 3) at the nearest step of the arc
+    length travelled (the braking arc lies within the 3 s rollout below 2.3 m/s)."""
+    t1 = local.shape[1] - 1
+    vv = np.maximum(v, 0.0)
+    stop_s = dt + float(vv.max(initial=0.0)) / decel_mps2
+    k = int(math.ceil((stop_s + extra_s) / dt))
+    tau = dt * np.arange(k + 1)
+    tb = np.minimum(np.maximum(tau[None, :] - dt, 0.0), (vv / decel_mps2)[:, None])  # braking time
+    arc = vv[:, None] * np.minimum(tau, dt)[None, :] + vv[:, None] * tb - 0.5 * decel_mps2 * tb * tb
+    step = np.where(vv > 0, vv * dt, 1.0)[:, None]
+    idx = np.clip(np.rint(arc / step), 0, t1).astype(np.intp)
+    xy = np.stack((np.take_along_axis(local[..., 0], idx, axis=1),
+                   np.take_along_axis(local[..., 1], idx, axis=1)), axis=-1)
+    return xy, tau
+
+
 def to_world(poses: np.ndarray, pose: tuple[float, float, float]) -> np.ndarray:
     """Robot-frame poses (..., 3) onto the world pose (x, y, θ)."""
     x0, y0, th0 = pose
