@@ -23,12 +23,10 @@ at the speeds the window allows from a halt).
 """
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
 from wolfnav.controller import window
-from wolfnav.controller.tracking import MovingObstacle
+from wolfnav.controller.tracking import MovingObstacle, in_robot_frame
 
 
 def stopping_distance(v: np.ndarray, dt: float, decel_mps2: float) -> np.ndarray:
@@ -51,13 +49,9 @@ def swept_clearance(xy: np.ndarray, tau_s: np.ndarray, moving: list[MovingObstac
     out = np.full(xy.shape[:-1], np.inf)
     if not moving:
         return out
-    x0, y0, th = pose
-    c, s = math.cos(th), math.sin(th)
     px, py = xy[..., 0], xy[..., 1]
     for m in moving:
-        ex, ey = m.center[0] - x0, m.center[1] - y0
-        cx, cy = c * ex + s * ey, -s * ex + c * ey  # into the robot frame
-        vx, vy = c * m.velocity[0] + s * m.velocity[1], -s * m.velocity[0] + c * m.velocity[1]
+        cx, cy, vx, vy = in_robot_frame(m, pose)
         ax, ay = cx + vx * tau_s, cy + vy * tau_s  # (K + 1,) the capsule's start at each time
         dx, dy = vx * ahead_s, vy * ahead_s  # its axis, the same at every time
         len2 = dx * dx + dy * dy

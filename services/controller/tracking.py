@@ -447,6 +447,16 @@ def stopped(m: MovingObstacle) -> MovingObstacle:
     return MovingObstacle(m.center, m.radius_m, (0.0, 0.0), m.track_id, m.speed_sigma_mps)
 
 
+def in_robot_frame(m: MovingObstacle, pose) -> tuple[float, float, float, float]:
+    """The track's center and velocity (cx, cy, vx, vy) in the frame of the pose (x, y, θ), where the
+    rollouts are."""
+    x0, y0, th = pose
+    c, s = math.cos(th), math.sin(th)
+    ex, ey = m.center[0] - x0, m.center[1] - y0
+    return (c * ex + s * ey, -s * ex + c * ey,
+            c * m.velocity[0] + s * m.velocity[1], -s * m.velocity[0] + c * m.velocity[1])
+
+
 def predicted_clearance(query: np.ndarray, tau_s: np.ndarray, moving: list[MovingObstacle],
                         pose, reach_m: float = math.inf, growth_mps: float = 0.0) -> np.ndarray:
     """Surface distance (N, T + 1) from robot-frame rollout points query (N, T + 1, 2) to the moving
@@ -458,8 +468,6 @@ def predicted_clearance(query: np.ndarray, tau_s: np.ndarray, moving: list[Movin
     out = np.full(query.shape[:-1], np.inf)
     if not moving:
         return out
-    x0, y0, th = pose
-    c, s = math.cos(th), math.sin(th)
     qx, qy = query[..., 0], query[..., 1]
     # each candidate's box, so that a track is only measured against the candidates it can reach
     lo_x, hi_x = qx.min(axis=1) - reach_m, qx.max(axis=1) + reach_m
@@ -467,9 +475,7 @@ def predicted_clearance(query: np.ndarray, tau_s: np.ndarray, moving: list[Movin
     t_end = float(tau_s[-1])
     grow = growth_mps * tau_s
     for m in moving:
-        ex, ey = m.center[0] - x0, m.center[1] - y0
-        cx, cy = c * ex + s * ey, -s * ex + c * ey  # into the robot frame, where the rollouts are
-        vx, vy = c * m.velocity[0] + s * m.velocity[1], -s * m.velocity[0] + c * m.velocity[1]
+        cx, cy, vx, vy = in_robot_frame(m, pose)
         r = m.radius_m + growth_mps * t_end
         near = ((lo_x <= max(cx, cx + vx * t_end) + r) & (hi_x >= min(cx, cx + vx * t_end) - r)
                 & (lo_y <= max(cy, cy + vy * t_end) + r) & (hi_y >= min(cy, cy + vy * t_end) - r))
