@@ -11,6 +11,8 @@ Environment (each optional; lists are comma-separated):
     WOLFNAV_NAMESPACE     key prefix, e.g. robot1
     WOLFNAV_ZENOH_CONFIG  a zenoh JSON5 config file (TLS, access control, ...)
     WOLFNAV_MODE          peer | client | router
+    WOLFNAV_ROS_DISCOVERY bridge | rmw_zenoh | off (how ROS 2 sees the services; wolfnav.bus.discovery)
+    ROS_DOMAIN_ID         the ROS 2 domain of rmw_zenoh's keys (default 0), as ROS 2 reads it
 """
 from __future__ import annotations
 
@@ -21,6 +23,7 @@ from dataclasses import dataclass, field
 
 import zenoh
 
+from wolfnav.bus.rosgraph import DEFAULT_MODE as DEFAULT_ROS_DISCOVERY, MODES as ROS_DISCOVERY_MODES
 from wolfnav.errors import InputError
 
 DEFAULT_ROUTER = "tcp/127.0.0.1:7447"
@@ -34,6 +37,8 @@ class BusOptions:
     namespace: str = ""
     zenoh_config: str = ""
     mode: str = ""
+    ros_discovery: str = DEFAULT_ROS_DISCOVERY
+    ros_domain_id: int = 0
 
     @classmethod
     def from_args(cls, args: argparse.Namespace | None = None, env: dict | None = None) -> "BusOptions":
@@ -55,6 +60,8 @@ class BusOptions:
             namespace=pick("namespace", "WOLFNAV_NAMESPACE").strip("/"),
             zenoh_config=pick("zenoh_config", "WOLFNAV_ZENOH_CONFIG"),
             mode=pick("mode", "WOLFNAV_MODE"),
+            ros_discovery=pick("ros_discovery", "WOLFNAV_ROS_DISCOVERY") or DEFAULT_ROS_DISCOVERY,
+            ros_domain_id=_domain_id(env.get("ROS_DOMAIN_ID", "")),
         )
         opts.validate()
         return opts
@@ -68,6 +75,9 @@ class BusOptions:
                                  field="--connect/--listen")
         if self.namespace and any(c in self.namespace for c in "*$?#"):
             raise InputError(f"namespace {self.namespace!r} may not contain * $ ? #", field="--namespace")
+        if self.ros_discovery not in ROS_DISCOVERY_MODES:
+            raise InputError(f"must be one of {', '.join(ROS_DISCOVERY_MODES)}, not {self.ros_discovery!r}",
+                             field="--ros-discovery")
         if self.zenoh_config and not os.path.isfile(self.zenoh_config):
             raise InputError("no such file", source=self.zenoh_config, field="--zenoh-config")
 
@@ -84,6 +94,8 @@ class BusOptions:
             env["WOLFNAV_ZENOH_CONFIG"] = self.zenoh_config
         if self.mode:
             env["WOLFNAV_MODE"] = self.mode
+        if self.ros_discovery != DEFAULT_ROS_DISCOVERY:
+            env["WOLFNAV_ROS_DISCOVERY"] = self.ros_discovery
         return env
 
     def zenoh_config_object(self, default_mode: str = "peer") -> zenoh.Config:
@@ -113,6 +125,20 @@ class BusOptions:
         return conf
 
 
+def _domain_id(text: str) -> int:
+    if not text.strip():
+        return 0
+    if not text.strip().isdigit():
+        raise InputError(f"must be a non-negative integer, not {text!r}", field="ROS_DOMAIN_ID")
+    return int(text)
+
+
+def add_ros_discovery_argument(p) -> None:
+    p.add_argument("--ros-discovery", choices=list(ROS_DISCOVERY_MODES), metavar="|".join(ROS_DISCOVERY_MODES),
+                   help="how ROS 2 sees the services: bridge (tokens for zenoh-bridge-ros2dds; default), rmw_zenoh "
+                        "(rmw_zenoh_cpp's keys, tokens and attachments, no bridge), off (default $WOLFNAV_ROS_DISCOVERY)")
+
+
 def add_bus_arguments(p: argparse.ArgumentParser) -> None:
     g = p.add_argument_group("bus (defaults from WOLFNAV_* variables, then loopback only)")
     g.add_argument("--connect", action="append", metavar="ENDPOINT",
@@ -122,3 +148,4 @@ def add_bus_arguments(p: argparse.ArgumentParser) -> None:
     g.add_argument("--namespace", metavar="NS", help="key prefix, e.g. robot1 (keys become robot1/cmd_vel)")
     g.add_argument("--zenoh-config", metavar="FILE", help="a zenoh JSON5 config (TLS, access control, ...)")
     g.add_argument("--mode", choices=["peer", "client", "router"], help="zenoh session mode (default peer)")
+    add_ros_discovery_argument(g)

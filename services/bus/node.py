@@ -32,6 +32,7 @@ import zenoh.ext as zext
 from wolfnav.schemas import codec, validate
 from wolfnav import topics
 from wolfnav.bus.config import BusOptions
+from wolfnav.bus.discovery import Discovery, for_mode
 from wolfnav.bus.stopsignal import on_stop_signals
 
 log = logging.getLogger("wolfnav.bus")
@@ -74,7 +75,7 @@ class TypedPublisher:
         self.put_bytes(codec.encode(self.typename, msg))
 
     def put_bytes(self, payload: bytes) -> None:
-        self._pub.put(payload)
+        self._pub.put(payload, attachment=self.node.graph.attachment(self.key))
         self.count += 1
 
     def wait_matched(self, timeout_s: float = 5.0) -> bool:
@@ -88,6 +89,20 @@ class TypedPublisher:
                 return True
             time.sleep(0.005)
         return False
+
+
+class _AttachingPublisher:
+    """A raw publisher whose every put carries the discovery mode's attachment (rmw_zenoh's)."""
+
+    def __init__(self, pub, graph: Discovery, key: str):
+        self._pub, self._graph, self._key = pub, graph, key
+
+    def put(self, payload, **kw) -> None:
+        kw.setdefault("attachment", self._graph.attachment(self._key))
+        self._pub.put(payload, **kw)
+
+    def __getattr__(self, name: str):
+        return getattr(self._pub, name)
 
 
 class Node:
@@ -112,6 +127,9 @@ class Node:
         self._events: "queue.Queue[Event]" = queue.Queue(maxsize=queue_size)
         self._entities: list[Any] = []
         self.session = zenoh.open(self.options.zenoh_config_object(default_mode))
+        # How ROS 2 sees this service (--ros-discovery): its keys, tokens and attachments.
+        self.graph = for_mode(self.options.ros_discovery, self.session, service, self.namespace,
+                              self.options.ros_domain_id)
         self._token = self.session.liveliness().declare_token(alive_key(service, self.namespace)) if token else None
         self._closed = False
 
@@ -125,12 +143,12 @@ class Node:
 
     # --- keys ---------------------------------------------------------------------------------
     def full_key(self, key: str) -> str:
-        return f"{self.namespace}/{key}" if self.namespace else key
+        """Where `key`'s messages travel: the bare key, or rmw_zenoh's key in that mode."""
+        t = topics.TOPICS.get(key)
+        return self.graph.data_key(key, t.type if t else None)
 
     def bare_key(self, full: str) -> str:
-        if self.namespace and full.startswith(self.namespace + "/"):
-            return full[len(self.namespace) + 1:]
-        return full
+        return self.graph.bare_key(full)
 
     def _check(self, key: str, role: str) -> topics.Topic:
         t = topics.topic(key)
@@ -143,27 +161,25 @@ class Node:
     def publisher(self, key: str) -> TypedPublisher:
         """A publisher for a table key; latched keys keep their last sample for late joiners."""
         t = self._check(key, "publish")
-        full = self.full_key(key)
-        if t.latched:
-            pub = zext.declare_advanced_publisher(
-                self.session, full, cache=zext.CacheConfig(max_samples=1), publisher_detection=True)
-        else:
-            pub = self.session.declare_publisher(full)
+        pub = self.graph.declare_publisher(key, t.type, t.latched) or \
+            self.session.declare_publisher(self.graph.data_key(key, t.type))
         self._entities.append(pub)
         return TypedPublisher(self, key, pub, t.type)
 
-    def raw_publisher(self, key: str, latched: bool = False, express: bool = False, block: bool = False):
+    def raw_publisher(self, key: str, latched: bool = False, express: bool = False, block: bool = False,
+                      typename: str | None = None):
         """An untyped publisher for any key (replay of unknown keys, garbage tests). block: wait for
-        room in full queues instead of zenoh's default of dropping (bursts that must all arrive)."""
-        full = self.full_key(key)
-        if latched:
-            pub = zext.declare_advanced_publisher(
-                self.session, full, cache=zext.CacheConfig(max_samples=1), publisher_detection=True)
-        else:
+        room in full queues instead of zenoh's default of dropping (bursts that must all arrive).
+        `typename` (default: the table's, if the key is in it) places and announces it for ROS 2."""
+        t = topics.TOPICS.get(key)
+        typename = typename or (t.type if t else None)
+        pub = self.graph.declare_publisher(key, typename, latched)
+        if pub is None:
             cc = zenoh.CongestionControl.BLOCK if block else zenoh.CongestionControl.DROP
-            pub = self.session.declare_publisher(full, express=express, congestion_control=cc)
+            pub = self.session.declare_publisher(self.graph.data_key(key, typename), express=express,
+                                                 congestion_control=cc)
         self._entities.append(pub)
-        return pub
+        return _AttachingPublisher(pub, self.graph, key) if self.graph.attaches(key) else pub
 
     # --- subscribing --------------------------------------------------------------------------
     def subscribe(self, key: str, callback: Callable[[Event], None] | None = None) -> None:
@@ -185,7 +201,7 @@ class Node:
                 self.handler_errors[key] += 1
                 self._warn(key + "#cb", f"{self.service}: callback for {key!r} raised:\n" + _tb())
 
-        self._declare(self.full_key(key), on_sample, history=t.latched)
+        self._entities.append(self.graph.declare_subscriber(key, t.type, on_sample, t.latched))
 
     def subscribe_raw(self, keyexpr: str, callback: Callable[[str, bytes, int], None], history: bool = True) -> None:
         """Raw payloads of every key matching `keyexpr` (below the namespace): callback(key, bytes, recv_ns).
@@ -201,7 +217,7 @@ class Node:
                 self.handler_errors["raw"] += 1
                 self._warn("raw#cb", f"{self.service}: raw callback raised:\n" + _tb())
 
-        self._declare(self.full_key(keyexpr), on_sample, history=history)
+        self._declare(self.graph.raw_keyexpr(keyexpr), on_sample, history=history)
 
     def _declare(self, full: str, on_sample, history: bool) -> None:
         if history:
@@ -316,6 +332,7 @@ class Node:
                 ent.undeclare()
             except Exception:
                 pass
+        self.graph.close()
         if self._token is not None:
             try:
                 self._token.undeclare()

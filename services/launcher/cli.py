@@ -26,6 +26,7 @@ from pathlib import Path
 from wolfnav.schemas import messages as m
 from wolfnav.bus.stopsignal import on_stop_signals
 from wolfnav.bus import BusOptions, Node
+from wolfnav.bus.config import add_ros_discovery_argument
 from wolfnav.bus.service import setup_logging
 from wolfnav.controller.node import add_variant_arguments, variant_flags
 from wolfnav.errors import InputError
@@ -62,6 +63,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--zenoh-config", metavar="FILE",
                    help="zenoh JSON5 config (TLS, access control) for the launcher's router and every service "
                         "(default $WOLFNAV_ZENOH_CONFIG); the services then connect as clients to the router")
+    add_ros_discovery_argument(p)
     p.add_argument("--service-logs", metavar="DIR", help="where each service's output goes (default beside the log)")
     p.add_argument("--quiet", action="store_true", help="no progress line")
 
@@ -173,6 +175,9 @@ def main(args: argparse.Namespace) -> int:
     zenoh_config = args.zenoh_config or os.environ.get("WOLFNAV_ZENOH_CONFIG", "")
     if zenoh_config:
         BusOptions(zenoh_config=zenoh_config).validate()
+    # One discovery mode for the whole graph: the launcher's own sessions and every service's.
+    ros = BusOptions.from_args(argparse.Namespace(ros_discovery=args.ros_discovery))
+    ros_discovery = ros.ros_discovery
     log = setup_logging("launcher")
     logging.getLogger("wolfnav.bus").setLevel(logging.ERROR)
 
@@ -191,6 +196,7 @@ def main(args: argparse.Namespace) -> int:
     env = dict(os.environ, WOLFNAV_CONNECT=endpoint, WOLFNAV_LISTEN="tcp/127.0.0.1:0", PYTHONUNBUFFERED="1")
     env.pop("WOLFNAV_ZENOH_CONFIG", None)
     env.pop("WOLFNAV_MODE", None)
+    env["WOLFNAV_ROS_DISCOVERY"] = ros_discovery
     if zenoh_config:
         # Every link goes through the launcher's router, where the file's TLS and access control
         # hold: clients open no listening port of their own that a peer could reach around it.
@@ -206,10 +212,12 @@ def main(args: argparse.Namespace) -> int:
         if ns not in buses:
             if not buses:  # the first is the router everyone connects to
                 opts = BusOptions(listen=[] if named_in_config else [endpoint], mode="router", namespace=ns,
-                                  zenoh_config=zenoh_config)
+                                  zenoh_config=zenoh_config, ros_discovery=ros_discovery,
+                                  ros_domain_id=ros.ros_domain_id)
                 buses[ns] = Node("launcher", opts, default_mode="router")
             else:
-                opts = BusOptions(connect=[endpoint], mode="client", namespace=ns, zenoh_config=zenoh_config)
+                opts = BusOptions(connect=[endpoint], mode="client", namespace=ns, zenoh_config=zenoh_config,
+                                  ros_discovery=ros_discovery, ros_domain_id=ros.ros_domain_id)
                 buses[ns] = Node("launcher", opts, default_mode="client", token=False)
         return buses[ns]
 

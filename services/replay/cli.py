@@ -45,7 +45,6 @@ def wait_until(deadline: float, stop) -> None:
 
 
 def play(node: Node, items: list[Item], loop: bool, wait_s: float) -> int:
-    import zenoh
 
     pubs = {}
     for it in items:
@@ -54,8 +53,7 @@ def play(node: Node, items: list[Item], loop: bool, wait_s: float) -> int:
         if it.latched:
             pubs[it.key] = node.raw_publisher(it.key, latched=True)
         else:  # BLOCK: at --rate 0 a burst slows the replay down instead of being dropped by zenoh
-            pubs[it.key] = node.session.declare_publisher(node.full_key(it.key),
-                                                          congestion_control=zenoh.CongestionControl.BLOCK)
+            pubs[it.key] = node.raw_publisher(it.key, block=True)
     deadline = time.monotonic() + wait_s
     while wait_s > 0 and time.monotonic() < deadline and not node.stop.is_set():
         if any(getattr(p, "matching_status", None) is not None and p.matching_status.matching

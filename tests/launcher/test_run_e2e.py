@@ -112,11 +112,35 @@ def _odom_sequence(log):
     return [d for i, d in enumerate(seq) if i == 0 or d != seq[i - 1]], rec.recovered
 
 
+def _comparable(log) -> dict[str, list]:
+    """Every topic's messages in a form two lockstep runs must share: repeats dropped (a waiting
+    lockstep sim republishes its state a wall-clock-dependent number of times), the planner's own
+    wall-clock timing taken out, and the map server's start-up rosout line left out (rosout is not
+    latched: whether the recorder already listened then is a race in any run)."""
+    import re
+    out: dict[str, list] = {}
+    with open(log, "rb") as f:
+        for schema, ch, msg in make_reader(f).iter_messages(log_time_order=False):
+            item = msg.data
+            if ch.topic in ("/planner/status", "/rosout"):
+                d = codec.decode(schema.name, msg.data)
+                text = re.sub(r"\d+ ms", "_ ms", d.reason if ch.topic == "/planner/status" else d.msg)
+                if ch.topic == "/rosout" and d.name == "mapserver":
+                    continue
+                item = (d.status, d.plan_id, d.length_m, text) if ch.topic == "/planner/status" else (d.name, text)
+            seq = out.setdefault(ch.topic, [])
+            if not seq or seq[-1] != item:
+                seq.append(item)
+    return out
+
+
 def test_same_seed_gives_identical_odom_sequences(tmp_path):
     """Lockstep determinism whatever the outcome: paper-dyn-2 at seed 5 ends in a contact with a
-    mover (obstacle 8) at t = 13.1 s, and does so identically every time."""
+    mover (obstacle 8) at t = 13.1 s, and does so identically every time. The second run speaks
+    rmw_zenoh_cpp's keys and attachments (--ros-discovery rmw_zenoh) and must not differ: the same
+    topics recorded under their ROS names, the same payloads."""
     a = run("paper-dyn-2", "--rate", "0", "--seed", "5", tmp_path=tmp_path, name="a")
-    b = run("paper-dyn-2", "--rate", "0", "--seed", "5", tmp_path=tmp_path, name="b")
+    b = run("paper-dyn-2", "--rate", "0", "--seed", "5", "--ros-discovery", "rmw_zenoh", tmp_path=tmp_path, name="b")
     assert a[0] in (0, 1) and a[0] == b[0], (a[2][-1500:], b[2][-1500:])
     sa, sb = summary(a[1]), summary(b[1])
     assert {k: v for k, v in sa.items() if k != "log"} == {k: v for k, v in sb.items() if k != "log"}
@@ -132,6 +156,11 @@ def test_same_seed_gives_identical_odom_sequences(tmp_path):
         assert n >= 0.9 * max(len(oa), len(ob))
         oa, ob = oa[:n], ob[:n]
     assert oa == ob
+    if not (cut_a or cut_b):
+        ma, mb = _comparable(a[3]), _comparable(b[3])
+        assert sorted(ma) == sorted(mb)
+        assert {t: len(v) for t, v in ma.items()} == {t: len(v) for t, v in mb.items()}
+        assert ma == mb
 
 
 def kill_mid_run(tmp_path, service, at_s, rate, scenario="paper-s1"):
