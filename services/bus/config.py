@@ -135,8 +135,9 @@ def _domain_id(text: str) -> int:
 
 def add_ros_discovery_argument(p) -> None:
     p.add_argument("--ros-discovery", choices=list(ROS_DISCOVERY_MODES), metavar="|".join(ROS_DISCOVERY_MODES),
-                   help="how ROS 2 sees the services: bridge (tokens for zenoh-bridge-ros2dds; default), rmw_zenoh "
-                        "(rmw_zenoh_cpp's keys, tokens and attachments, no bridge), off (default $WOLFNAV_ROS_DISCOVERY)")
+                   help="how ROS 2 sees the services: bridge (tokens for zenoh-bridge-ros2dds), rmw_zenoh "
+                        "(rmw_zenoh_cpp's keys, tokens and attachments, no bridge) or off; "
+                        "default $WOLFNAV_ROS_DISCOVERY, else bridge")
 
 
 def add_bus_arguments(p: argparse.ArgumentParser) -> None:
