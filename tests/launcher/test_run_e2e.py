@@ -113,26 +113,37 @@ def _odom_sequence(log):
     return [d for i, d in enumerate(seq) if i == 0 or d != seq[i - 1]], rec.recovered
 
 
-def _comparable(log) -> dict[str, list]:
-    """Every topic's messages in a form two lockstep runs must share: repeats dropped (a waiting
-    lockstep sim republishes its state a wall-clock-dependent number of times), the planner's own
-    wall-clock timing taken out, and the map server's start-up rosout line left out (rosout is not
-    latched: whether the recorder already listened then is a race in any run)."""
+def _comparable(log) -> tuple[float, dict[str, list]]:
+    """The run's last sim tick, and every topic's messages before it in a form two lockstep runs
+    must share: repeats dropped (a waiting lockstep sim republishes its state a wall-clock-dependent
+    number of times), the planner's own wall-clock timing taken out, and the map server's start-up
+    rosout line and the planner's waiting words (no_map, no_pose: which of map, goal and odom came
+    first) left out, races in any run (rosout is not latched: the recorder may not listen yet). The sim's own t = 0 state (republished while it waits for the first command,
+    its watchdog flag depending on how long that took) and what answers the last tick (racing the
+    launcher's stop) are left out too."""
     import re
-    out: dict[str, list] = {}
+    items: list[tuple[str, float | None, object]] = []
     with open(log, "rb") as f:
         for schema, ch, msg in make_reader(f).iter_messages(log_time_order=False):
+            d = codec.decode(schema.name, msg.data)
+            stamp = to_sec(d.header.stamp) if hasattr(d, "header") else None
             item = msg.data
             if ch.topic in ("/planner/status", "/rosout"):
-                d = codec.decode(schema.name, msg.data)
                 text = re.sub(r"\d+ ms", "_ ms", d.reason if ch.topic == "/planner/status" else d.msg)
-                if ch.topic == "/rosout" and d.name == "mapserver":
+                if (ch.topic == "/rosout" and d.name == "mapserver") or \
+                        (ch.topic == "/planner/status" and d.status in ("no_map", "no_pose")):
                     continue
                 item = (d.status, d.plan_id, d.length_m, text) if ch.topic == "/planner/status" else (d.name, text)
-            seq = out.setdefault(ch.topic, [])
-            if not seq or seq[-1] != item:
-                seq.append(item)
-    return out
+            items.append((ch.topic, stamp, item))
+    end = max(stamp for topic, stamp, _ in items if topic == "/sim/status")
+    out: dict[str, list] = {}
+    for topic, stamp, item in items:
+        if stamp is not None and (stamp >= end or (stamp == 0 and "sim" in getattr(topics.TOPICS.get(topic[1:]), "publishers", ()))):
+            continue
+        seq = out.setdefault(topic, [])
+        if not seq or seq[-1] != item:
+            seq.append(item)
+    return end, out
 
 
 def test_same_seed_gives_identical_odom_sequences(tmp_path):
@@ -158,8 +169,8 @@ def test_same_seed_gives_identical_odom_sequences(tmp_path):
         oa, ob = oa[:n], ob[:n]
     assert oa == ob
     if not (cut_a or cut_b):
-        ma, mb = _comparable(a[3]), _comparable(b[3])
-        assert sorted(ma) == sorted(mb)
+        (end_a, ma), (end_b, mb) = _comparable(a[3]), _comparable(b[3])
+        assert end_a == end_b and sorted(ma) == sorted(mb)
         assert {t: len(v) for t, v in ma.items()} == {t: len(v) for t, v in mb.items()}
         assert ma == mb
 
