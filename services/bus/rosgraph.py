@@ -31,6 +31,8 @@ Read in the sources (formats only; this is our own code):
   (the defaults), rmw_publisher_data.cpp at 3e19ec730c529035a648aec80c0ae0a056943b8c and
   rmw_subscription_data.cpp at a72659a6a65404a4ed43b7f41a6fc514d737e602 (transient local),
   docs/design.md (the examples the tests use).
+  The repository snapshot bfc065f8c80cc3bc4d1963dc44ac5a472460903a (2024-10-16) has the same
+  token layout and QoS text, but predates the advanced publishers: hence the later file versions.
 - eclipse-zenoh/zenoh-plugin-ros2dds at 09d68c049936b7d2642eddb2457b47a19903ebdd,
   zenoh-plugin-ros2dds/src/liveliness_mgt.rs (tokens, `§`, qos_to_key_expr), lib.rs and
   routes_mgr.rs (what a bridge does with a remote announcement), ros2_utils.rs (typehash=).
