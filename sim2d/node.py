@@ -74,10 +74,11 @@ def main(args: argparse.Namespace) -> int:
         timeout_s = args.lockstep_timeout
     hold_for = hold_list(args.hold_for)
     scenario = load_scenario(args.scenario)  # bad input fails here, before any session opens
-    scenario = with_robot(scenario, robot_description(path, scenario))  # the parameters file's robot, if any
+    robot = robot_description(path, scenario)
+    scenario = with_robot(scenario, robot)  # the parameters file's robot, if any
     return run_service("sim", args, lambda node: serve(node, Sim(scenario, args.seed), args.rate,
                                                        timeout_s, not args.continue_on_collision,
-                                                       hold_for), token=False)
+                                                       hold_for, robot.lidar_pose), token=False)
 
 
 def hold_list(text: str) -> tuple[str, ...]:
@@ -90,9 +91,11 @@ def hold_list(text: str) -> tuple[str, ...]:
 
 
 def serve(node: Node, sim: Sim, rate: float, lockstep_timeout_s: float = LOCKSTEP_TIMEOUT_S,
-          stop_on_collision: bool = True, hold_for: tuple[str, ...] = ()) -> int:
+          stop_on_collision: bool = True, hold_for: tuple[str, ...] = (),
+          lidar_pose: tuple[float, float, float] = (0.0, 0.0, 0.0)) -> int:
     """Run the sim on `node` until node.stop is set."""
-    handler = SimHandler(sim, lockstep=rate == 0.0, dropped_commands=lambda: node.dropped["cmd_vel"])
+    handler = SimHandler(sim, lockstep=rate == 0.0, dropped_commands=lambda: node.dropped["cmd_vel"],
+                         lidar_pose=lidar_pose)
     pubs = {key: node.publisher(key) for key in topics.publishes("sim")}
     for key in topics.subscribes("sim"):
         node.subscribe(key)

@@ -13,6 +13,12 @@ Environment (each optional; lists are comma-separated):
     WOLFNAV_MODE          peer | client | router
     WOLFNAV_ROS_DISCOVERY bridge | rmw_zenoh | off (how ROS 2 sees the services; wolfnav.bus.discovery)
     ROS_DOMAIN_ID         the ROS 2 domain of rmw_zenoh's keys (default 0), as ROS 2 reads it
+    WOLFNAV_CMD_VEL_TYPE  twist_stamped | twist: the type cmd_vel carries (see below)
+
+`--cmd-vel-type` is a bus option because it says what the bus carries, as Nav2's
+enable_stamped_cmd_vel does: geometry_msgs/TwistStamped (default, Jazzy's) or a plain
+geometry_msgs/Twist (many bases, Humble). Every service that publishes or subscribes cmd_vel
+reads it through its Node, so all of them agree when they are given the same value.
 """
 from __future__ import annotations
 
@@ -25,6 +31,7 @@ import zenoh
 
 from wolfnav.bus.rosgraph import DEFAULT_MODE as DEFAULT_ROS_DISCOVERY, MODES as ROS_DISCOVERY_MODES
 from wolfnav.errors import InputError
+from wolfnav.topics import CMD_VEL_TYPES
 
 DEFAULT_ROUTER = "tcp/127.0.0.1:7447"
 DEFAULT_LISTEN = "tcp/127.0.0.1:0"
@@ -39,6 +46,7 @@ class BusOptions:
     mode: str = ""
     ros_discovery: str = DEFAULT_ROS_DISCOVERY
     ros_domain_id: int = 0
+    cmd_vel_type: str = "twist_stamped"  # a CMD_VEL_TYPES word
 
     @classmethod
     def from_args(cls, args: argparse.Namespace | None = None, env: dict | None = None) -> "BusOptions":
@@ -62,6 +70,7 @@ class BusOptions:
             mode=pick("mode", "WOLFNAV_MODE"),
             ros_discovery=pick("ros_discovery", "WOLFNAV_ROS_DISCOVERY") or DEFAULT_ROS_DISCOVERY,
             ros_domain_id=_domain_id(env.get("ROS_DOMAIN_ID", "")),
+            cmd_vel_type=pick("cmd_vel_type", "WOLFNAV_CMD_VEL_TYPE") or "twist_stamped",
         )
         opts.validate()
         return opts
@@ -78,6 +87,9 @@ class BusOptions:
         if self.ros_discovery not in ROS_DISCOVERY_MODES:
             raise InputError(f"must be one of {', '.join(ROS_DISCOVERY_MODES)}, not {self.ros_discovery!r}",
                              field="--ros-discovery")
+        if self.cmd_vel_type not in CMD_VEL_TYPES:
+            raise InputError(f"must be {' or '.join(CMD_VEL_TYPES)}, not {self.cmd_vel_type!r}",
+                             field="--cmd-vel-type")
         if self.zenoh_config and not os.path.isfile(self.zenoh_config):
             raise InputError("no such file", source=self.zenoh_config, field="--zenoh-config")
 
@@ -96,6 +108,8 @@ class BusOptions:
             env["WOLFNAV_MODE"] = self.mode
         if self.ros_discovery != DEFAULT_ROS_DISCOVERY:
             env["WOLFNAV_ROS_DISCOVERY"] = self.ros_discovery
+        if self.cmd_vel_type != "twist_stamped":
+            env["WOLFNAV_CMD_VEL_TYPE"] = self.cmd_vel_type
         return env
 
     def zenoh_config_object(self, default_mode: str = "peer") -> zenoh.Config:
@@ -150,3 +164,6 @@ def add_bus_arguments(p: argparse.ArgumentParser) -> None:
     g.add_argument("--zenoh-config", metavar="FILE", help="a zenoh JSON5 config (TLS, access control, ...)")
     g.add_argument("--mode", choices=["peer", "client", "router"], help="zenoh session mode (default peer)")
     add_ros_discovery_argument(g)
+    g.add_argument("--cmd-vel-type", choices=list(CMD_VEL_TYPES), metavar="TYPE",
+                   help="what cmd_vel carries: twist_stamped (geometry_msgs/TwistStamped, default, as Nav2 "
+                        "on Jazzy) or twist (a plain geometry_msgs/Twist, as many bases and Humble)")

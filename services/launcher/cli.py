@@ -35,6 +35,7 @@ from wolfnav.launcher.graph import NodeSpec, RobotSpec, load_graph, resolve_grap
 from wolfnav.launcher.monitor import STALL_WALL_S, RunMonitor
 from wolfnav.launcher.supervisor import ServiceProcess, stop_all
 from wolfnav.netutil import free_port
+from wolfnav.topics import CMD_VEL_TYPES
 
 STARTUP_TIMEOUT_S = 60.0  # wall seconds for every service to show its liveliness token
 STALL_TIMEOUT_S = 30.0  # wall seconds without sim/status before the run counts as stalled
@@ -64,6 +65,10 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--continue-on-collision", action="store_true", help="a collision does not end the run")
     add_variant_arguments(p)
     p.add_argument("--namespace", default="", metavar="NS", help="key prefix for every service")
+    p.add_argument("--cmd-vel-type", choices=list(CMD_VEL_TYPES), metavar="TYPE",
+                   help="what cmd_vel carries, for every service that publishes, takes or records it: "
+                        "twist_stamped (default $WOLFNAV_CMD_VEL_TYPE, else twist_stamped, as Nav2 on Jazzy) "
+                        "or twist (a plain Twist, as many bases)")
     p.add_argument("--zenoh-config", metavar="FILE",
                    help="zenoh JSON5 config (TLS, access control) for the launcher's router and every service "
                         "(default $WOLFNAV_ZENOH_CONFIG); the services then connect as clients to the router")
@@ -222,6 +227,8 @@ def main(args: argparse.Namespace) -> int:
     # One discovery mode for the whole graph: the launcher's own sessions and every service's.
     ros = BusOptions.from_args(argparse.Namespace(ros_discovery=args.ros_discovery))
     ros_discovery = ros.ros_discovery
+    cmd_vel_type = args.cmd_vel_type or os.environ.get("WOLFNAV_CMD_VEL_TYPE") or "twist_stamped"
+    BusOptions(cmd_vel_type=cmd_vel_type).validate()
     log = setup_logging("launcher")
     logging.getLogger("wolfnav.bus").setLevel(logging.ERROR)
 
@@ -242,7 +249,10 @@ def main(args: argparse.Namespace) -> int:
     robot_specs, nodes = graph.instantiate(graph_variables(args, scenario, scenario_ref, record, viz_file, robot))
 
     endpoint, named_in_config = _bus_endpoint(zenoh_config)
-    env = dict(os.environ, WOLFNAV_CONNECT=endpoint, WOLFNAV_LISTEN="tcp/127.0.0.1:0", PYTHONUNBUFFERED="1")
+    # Bus options reach every node through WOLFNAV_* variables, whatever its graph's args say:
+    # --cmd-vel-type too, so that every service that publishes, takes or records cmd_vel agrees.
+    env = dict(os.environ, WOLFNAV_CONNECT=endpoint, WOLFNAV_LISTEN="tcp/127.0.0.1:0", PYTHONUNBUFFERED="1",
+               WOLFNAV_CMD_VEL_TYPE=cmd_vel_type)
     env.pop("WOLFNAV_ZENOH_CONFIG", None)
     env.pop(params.ENV, None)
     if params_file is not None:
