@@ -14,6 +14,11 @@ A service loop hands each event to its handler inside `with node.guard(event.key
 exception from the handler for one message (a bug, or input no check foresaw) is logged with the
 key and the traceback (at most once a second per key), counted in `node.handler_errors[key]`, and
 that message dropped: the loop goes on with the next one.
+
+A key that may carry one of several types (cmd_vel: TwistStamped or Twist, `--cmd-vel-type`) is
+typed by the node's BusOptions. A payload of the other type is dropped like any bad payload, and
+said once in one plain line (both services need the same --cmd-vel-type), since a
+mismatch drops every command rather than one.
 """
 from __future__ import annotations
 
@@ -32,6 +37,7 @@ import zenoh.ext as zext
 from wolfnav.schemas import codec, validate
 from wolfnav import topics
 from wolfnav.bus.config import BusOptions
+from wolfnav.bus.discovery import Discovery, for_mode
 from wolfnav.bus.stopsignal import on_stop_signals
 
 log = logging.getLogger("wolfnav.bus")
@@ -74,7 +80,7 @@ class TypedPublisher:
         self.put_bytes(codec.encode(self.typename, msg))
 
     def put_bytes(self, payload: bytes) -> None:
-        self._pub.put(payload)
+        self._pub.put(payload, attachment=self.node.graph.attachment(self.key))
         self.count += 1
 
     def wait_matched(self, timeout_s: float = 5.0) -> bool:
@@ -88,6 +94,20 @@ class TypedPublisher:
                 return True
             time.sleep(0.005)
         return False
+
+
+class _AttachingPublisher:
+    """A raw publisher whose every put carries the discovery mode's attachment (rmw_zenoh's)."""
+
+    def __init__(self, pub, graph: Discovery, key: str):
+        self._pub, self._graph, self._key = pub, graph, key
+
+    def put(self, payload, **kw) -> None:
+        kw.setdefault("attachment", self._graph.attachment(self._key))
+        self._pub.put(payload, **kw)
+
+    def __getattr__(self, name: str):
+        return getattr(self._pub, name)
 
 
 class Node:
@@ -112,8 +132,27 @@ class Node:
         self._events: "queue.Queue[Event]" = queue.Queue(maxsize=queue_size)
         self._entities: list[Any] = []
         self.session = zenoh.open(self.options.zenoh_config_object(default_mode))
-        self._token = self.session.liveliness().declare_token(alive_key(service, self.namespace)) if token else None
+        # How ROS 2 sees this service (--ros-discovery): its keys, tokens and attachments.
+        self.graph = for_mode(self.options.ros_discovery, self.session, service, self.namespace,
+                              self.options.ros_domain_id)
+        self._token = None
         self._closed = False
+        self._told_other_type: set[str] = set()
+        if token:
+            self.declare_alive()
+
+    def declare_alive(self) -> None:
+        """Declare the liveliness token wolfnav/alive/<service> (once; later calls do nothing).
+
+        A node built with token=False calls this once it has declared its subscribers, so that
+        whoever waits on the token (the launcher's readiness, a lockstep sim's --hold-for) knows
+        it is listening, not just connected."""
+        if self._token is None and not self._closed:
+            self._token = self.session.liveliness().declare_token(alive_key(self.service, self.namespace))
+
+    def key_type(self, key: str) -> str:
+        """The type `key` carries on this bus (cmd_vel: as --cmd-vel-type says)."""
+        return topics.type_of(key, self.options.cmd_vel_type)
 
     def wait_stopped(self, poll_s: float = 0.2) -> None:
         """Block until `stop` is set (SIGINT/SIGTERM or close()).
@@ -125,12 +164,11 @@ class Node:
 
     # --- keys ---------------------------------------------------------------------------------
     def full_key(self, key: str) -> str:
-        return f"{self.namespace}/{key}" if self.namespace else key
+        """Where `key`'s messages travel: the bare key, or rmw_zenoh's key in that mode."""
+        return self.graph.data_key(key, self.key_type(key) if key in topics.TOPICS else None)
 
     def bare_key(self, full: str) -> str:
-        if self.namespace and full.startswith(self.namespace + "/"):
-            return full[len(self.namespace) + 1:]
-        return full
+        return self.graph.bare_key(full)
 
     def _check(self, key: str, role: str) -> topics.Topic:
         t = topics.topic(key)
@@ -143,40 +181,43 @@ class Node:
     def publisher(self, key: str) -> TypedPublisher:
         """A publisher for a table key; latched keys keep their last sample for late joiners."""
         t = self._check(key, "publish")
-        full = self.full_key(key)
-        if t.latched:
-            pub = zext.declare_advanced_publisher(
-                self.session, full, cache=zext.CacheConfig(max_samples=1), publisher_detection=True)
-        else:
-            pub = self.session.declare_publisher(full)
+        typename = self.key_type(key)
+        pub = self.graph.declare_publisher(key, typename, t.latched) or \
+            self.session.declare_publisher(self.graph.data_key(key, typename))
         self._entities.append(pub)
-        return TypedPublisher(self, key, pub, t.type)
+        return TypedPublisher(self, key, pub, typename)
 
-    def raw_publisher(self, key: str, latched: bool = False, express: bool = False, block: bool = False):
+    def raw_publisher(self, key: str, latched: bool = False, express: bool = False, block: bool = False,
+                      typename: str | None = None):
         """An untyped publisher for any key (replay of unknown keys, garbage tests). block: wait for
-        room in full queues instead of zenoh's default of dropping (bursts that must all arrive)."""
-        full = self.full_key(key)
-        if latched:
-            pub = zext.declare_advanced_publisher(
-                self.session, full, cache=zext.CacheConfig(max_samples=1), publisher_detection=True)
-        else:
+        room in full queues instead of zenoh's default of dropping (bursts that must all arrive).
+        `typename` (default: the table's, if the key is in it) places and announces it for ROS 2."""
+        typename = typename or (self.key_type(key) if key in topics.TOPICS else None)
+        pub = self.graph.declare_publisher(key, typename, latched)
+        if pub is None:
             cc = zenoh.CongestionControl.BLOCK if block else zenoh.CongestionControl.DROP
-            pub = self.session.declare_publisher(full, express=express, congestion_control=cc)
+            pub = self.session.declare_publisher(self.graph.data_key(key, typename), express=express,
+                                                 congestion_control=cc)
         self._entities.append(pub)
-        return pub
+        return _AttachingPublisher(pub, self.graph, key) if self.graph.attaches(key) else pub
 
     # --- subscribing --------------------------------------------------------------------------
     def subscribe(self, key: str, callback: Callable[[Event], None] | None = None) -> None:
         """Decode `key` with its table type; events go to `callback` (in zenoh's thread) or the queue."""
         t = self._check(key, "subscribe")
+        typename = self.key_type(key)
+        others = [o for o in t.types if o != typename]
         deliver = callback or self._enqueue
 
         def on_sample(sample: zenoh.Sample) -> None:
             now = time.monotonic_ns()
+            data = sample.payload.to_bytes()
             try:
-                msg = validate.decode(t.type, sample.payload.to_bytes())
+                msg = validate.decode(typename, data)
             except codec.DecodeError as exc:
                 self.note_dropped(key, "a bad payload", str(exc))
+                if others:
+                    self._tell_other_type(key, typename, others, data)
                 return
             self.received[key] += 1
             try:
@@ -185,7 +226,7 @@ class Node:
                 self.handler_errors[key] += 1
                 self._warn(key + "#cb", f"{self.service}: callback for {key!r} raised:\n" + _tb())
 
-        self._declare(self.full_key(key), on_sample, history=t.latched)
+        self._entities.append(self.graph.declare_subscriber(key, typename, on_sample, t.latched))
 
     def subscribe_raw(self, keyexpr: str, callback: Callable[[str, bytes, int], None], history: bool = True) -> None:
         """Raw payloads of every key matching `keyexpr` (below the namespace): callback(key, bytes, recv_ns).
@@ -201,7 +242,23 @@ class Node:
                 self.handler_errors["raw"] += 1
                 self._warn("raw#cb", f"{self.service}: raw callback raised:\n" + _tb())
 
-        self._declare(self.full_key(keyexpr), on_sample, history=history)
+        self._declare(self.graph.raw_keyexpr(keyexpr), on_sample, history=history)
+
+    def _tell_other_type(self, key: str, typename: str, others: list[str], data: bytes) -> None:
+        """Once per key: the dropped payload is the key's other type (a --cmd-vel-type mismatch)."""
+        if key in self._told_other_type:
+            return
+        for other in others:
+            try:
+                codec.decode(other, data, check_finite=False)
+            except codec.DecodeError:
+                continue
+            self._told_other_type.add(key)
+            word = {v: k for k, v in topics.CMD_VEL_TYPES.items()}
+            log.warning("%s: %r carries %s but this service takes %s (--cmd-vel-type %s): every such message "
+                        "is dropped; give the publisher and this service the same --cmd-vel-type",
+                        self.service, key, other, typename, word.get(typename, typename))
+            return
 
     def _declare(self, full: str, on_sample, history: bool) -> None:
         if history:
@@ -316,6 +373,7 @@ class Node:
                 ent.undeclare()
             except Exception:
                 pass
+        self.graph.close()
         if self._token is not None:
             try:
                 self._token.undeclare()

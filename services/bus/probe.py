@@ -52,6 +52,8 @@ def sample_message(key: str, i: int = 0):
         return m.marker_array([m.marker(t, 0, "circle", 3, 3, 0, 1, 1), m.marker(t, 1, "box", 8, 5, 0.2, 0.8, 0.8)])
     if typename == "rcl_interfaces/msg/Log":
         return m.log(t, "probe", f"hello {i}")
+    if typename == "tf2_msgs/msg/TFMessage":
+        return m.tf_message([m.transform_stamped(t, "odom", "base_link", 1.0 + i, 2.0, 0.3)])
     cls = codec.msg_class(typename)
     return _default_instance(cls, typename, t)
 
@@ -76,8 +78,8 @@ def _default_instance(cls, typename: str, t: float):
     return cls(**kw)
 
 
-def _node(service: str) -> Node:
-    return Node(service, BusOptions.from_args(None), strict=False)
+def _node(service: str, token: bool = True) -> Node:
+    return Node(service, BusOptions.from_args(None), strict=False, token=token)
 
 
 def cmd_pub(args) -> dict:
@@ -94,11 +96,14 @@ def cmd_pub(args) -> dict:
 
 
 def cmd_echo(args) -> dict:
-    node = _node("probe-echo")
+    node = _node("probe-echo", token=False)
     node.install_signal_handlers()
     echo = {k: node.raw_publisher(f"echo/{k}") for k in topics.TOPICS}
     for k in topics.TOPICS:
         node.subscribe(k)
+    # alive only once subscribed: a publisher that waits for this token and then matches on some
+    # other subscriber (a test's `**`) would otherwise publish before the echo listens
+    node.declare_alive()
     while not node.stop.is_set():
         ev = node.next_event(0.1)
         if ev is not None:

@@ -26,13 +26,16 @@ from pathlib import Path
 from wolfnav.schemas import messages as m
 from wolfnav.bus.stopsignal import on_stop_signals
 from wolfnav.bus import BusOptions, Node
+from wolfnav.bus.config import add_ros_discovery_argument
 from wolfnav.bus.service import setup_logging
 from wolfnav.controller.node import add_variant_arguments, variant_flags
+from wolfnav import params
 from wolfnav.errors import InputError
 from wolfnav.launcher.graph import NodeSpec, RobotSpec, load_graph, resolve_graph
-from wolfnav.launcher.monitor import RunMonitor
+from wolfnav.launcher.monitor import STALL_WALL_S, RunMonitor
 from wolfnav.launcher.supervisor import ServiceProcess, stop_all
 from wolfnav.netutil import free_port
+from wolfnav.topics import CMD_VEL_TYPES
 
 STARTUP_TIMEOUT_S = 60.0  # wall seconds for every service to show its liveliness token
 STALL_TIMEOUT_S = 30.0  # wall seconds without sim/status before the run counts as stalled
@@ -51,6 +54,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--rate", type=float, default=1.0,
                    help="sim speed against the wall clock: 1 real time (default), 0 lockstep (deterministic)")
     p.add_argument("--timeout", type=float, default=120.0, metavar="S", help="sim seconds before giving up (default 120)")
+    p.add_argument("--stall-s", type=float, default=STALL_WALL_S, metavar="S",
+                   help="end the run as stalled when sim time makes no progress (or lockstep ticks go "
+                        f"unanswered) for S wall seconds (default {STALL_WALL_S:g})")
     p.add_argument("--record", metavar="PATH", help="MCAP path (default logs/<scenario>-<UTC time>.mcap)")
     p.add_argument("--no-record", action="store_true", help="do not record")
     p.add_argument("--viz", action="store_true", help="start the Rerun viz service too")
@@ -59,9 +65,15 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--continue-on-collision", action="store_true", help="a collision does not end the run")
     add_variant_arguments(p)
     p.add_argument("--namespace", default="", metavar="NS", help="key prefix for every service")
+    p.add_argument("--cmd-vel-type", choices=list(CMD_VEL_TYPES), metavar="TYPE",
+                   help="what cmd_vel carries, for every service that publishes, takes or records it: "
+                        "twist_stamped (default $WOLFNAV_CMD_VEL_TYPE, else twist_stamped, as Nav2 on Jazzy) "
+                        "or twist (a plain Twist, as many bases)")
     p.add_argument("--zenoh-config", metavar="FILE",
                    help="zenoh JSON5 config (TLS, access control) for the launcher's router and every service "
                         "(default $WOLFNAV_ZENOH_CONFIG); the services then connect as clients to the router")
+    add_ros_discovery_argument(p)
+    params.add_params_argument(p)
     p.add_argument("--service-logs", metavar="DIR", help="where each service's output goes (default beside the log)")
     p.add_argument("--quiet", action="store_true", help="no progress line")
 
@@ -75,12 +87,17 @@ def _validate(args) -> None:
         raise InputError(f"must be a finite number >= 0, not {args.rate}", field="--rate")
     if not (args.timeout > 0 and math.isfinite(args.timeout)):
         raise InputError(f"must be a positive number of sim seconds, not {args.timeout}", field="--timeout")
+    if not (args.stall_s > 0 and math.isfinite(args.stall_s)):
+        raise InputError(f"must be a positive number of wall seconds, not {args.stall_s}", field="--stall-s")
     if args.record and args.no_record:
         raise InputError("--record and --no-record exclude each other", field="--record")
 
 
-def graph_variables(args, scenario, scenario_ref: str, record: Path | None, viz_file: Path | None) -> dict:
-    """The ${...} values a graph file is filled with, from `wolfnav run`'s options (docs/graph.md)."""
+def graph_variables(args, scenario, scenario_ref: str, record: Path | None, viz_file: Path | None,
+                    robot=None) -> dict:
+    """The ${...} values a graph file is filled with, from `wolfnav run`'s options (docs/graph.md);
+    `robot` (a RobotDescription: the parameters file's over the scenario's) gives the robot's values."""
+    robot = robot or scenario.robot
     return {
         "scenario": scenario_ref, "scenario_name": scenario.name,
         "planner": args.planner, "controller": args.controller,
@@ -91,11 +108,45 @@ def graph_variables(args, scenario, scenario_ref: str, record: Path | None, viz_
         "record_base": str(Path(record).with_suffix("")) if record is not None else "",
         "viz": "1" if args.viz else "",
         "viz_output": ["-o", str(viz_file)] if viz_file is not None else [],
-        "robot_radius_m": f"{scenario.robot.radius_m:g}",
-        "goal_tolerance_m": f"{scenario.robot.goal_tolerance_m:g}",
+        "robot_radius_m": f"{robot.radius_m:g}",
+        "goal_tolerance_m": f"{robot.goal_tolerance_m:g}",
         "namespace": args.namespace.strip("/"),
-        "sim_flags": ["--continue-on-collision"] if args.continue_on_collision else [],
+        "sim_flags": sim_flags(args, record),
     }
+
+
+def sim_flags(args, record: Path | None) -> list[str]:
+    """The sim's run-wide flags: in lockstep, time holds while the recorder (when recording) or the
+    controller is being restarted, so a restart loses no sim time from the log and the robot does
+    not drive on without its controller."""
+    flags = ["--continue-on-collision"] if args.continue_on_collision else []
+    if args.rate == 0:
+        flags += ["--hold-for", "recorder,controller" if record is not None else "controller"]
+    return flags
+
+
+def effective_params(args, folder: Path) -> Path | None:
+    """The parameters file every service of the run reads ($WOLFNAV_PARAMS): the given one, with
+    the run's options that are parameters (the controller's ablation switches) written in, so
+    that the recorder's copy of the resolved parameters says what ran. None: neither was given."""
+    from ruamel.yaml import YAML
+
+    path = params.params_path(args)
+    given = params.read_file(path) if path else {}
+    switches = {name: value for name, value, on in (
+        ("adaptive_speed", False, args.no_adaptive_speed), ("path_offset", False, args.no_path_offset),
+        ("predict_motion", args.predict_motion, args.predict_motion is not None)) if on}
+    if not path and not switches:
+        return None
+    if switches:
+        given["controller"] = {**given.get("controller", {}), **switches}
+    folder.mkdir(parents=True, exist_ok=True)
+    out = folder / "params.yaml"
+    with out.open("w", encoding="utf-8") as f:
+        yaml = YAML(typ="safe", pure=True)
+        yaml.default_flow_style = False
+        yaml.dump({name: {params.ROS_PARAMETERS: v} for name, v in given.items()}, f)
+    return out.resolve()
 
 
 def _services(nodes: list[NodeSpec], logs_dir: Path, env: dict) -> list[ServiceProcess]:
@@ -164,7 +215,7 @@ def _bus_endpoint(zenoh_config: str) -> tuple[str, bool]:
 
 
 def main(args: argparse.Namespace) -> int:
-    from wolfnav.world.scenario import load_scenario, resolve
+    from wolfnav.world.scenario import load_scenario, resolve, robot_description
 
     _validate(args)
     graph = load_graph(resolve_graph(args.graph))  # InputError -> exit 2 before anything starts
@@ -173,6 +224,11 @@ def main(args: argparse.Namespace) -> int:
     zenoh_config = args.zenoh_config or os.environ.get("WOLFNAV_ZENOH_CONFIG", "")
     if zenoh_config:
         BusOptions(zenoh_config=zenoh_config).validate()
+    # One discovery mode for the whole graph: the launcher's own sessions and every service's.
+    ros = BusOptions.from_args(argparse.Namespace(ros_discovery=args.ros_discovery))
+    ros_discovery = ros.ros_discovery
+    cmd_vel_type = args.cmd_vel_type or os.environ.get("WOLFNAV_CMD_VEL_TYPE") or "twist_stamped"
+    BusOptions(cmd_vel_type=cmd_vel_type).validate()
     log = setup_logging("launcher")
     logging.getLogger("wolfnav.bus").setLevel(logging.ERROR)
 
@@ -185,12 +241,24 @@ def main(args: argparse.Namespace) -> int:
     if args.viz and not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
         # Headless: keep the live view as a file beside the log instead of a viewer window.
         viz_file = (record or logs_dir / scenario.name).with_suffix(".rrd")
-    robot_specs, nodes = graph.instantiate(graph_variables(args, scenario, scenario_ref, record, viz_file))
+    from wolfnav.params_cli import resolve as resolve_params
+
+    resolve_params(params.params_path(args), scenario_ref)  # a bad parameters file fails here, before anything starts
+    params_file = effective_params(args, logs_dir)
+    robot = robot_description(params_file, scenario)
+    robot_specs, nodes = graph.instantiate(graph_variables(args, scenario, scenario_ref, record, viz_file, robot))
 
     endpoint, named_in_config = _bus_endpoint(zenoh_config)
-    env = dict(os.environ, WOLFNAV_CONNECT=endpoint, WOLFNAV_LISTEN="tcp/127.0.0.1:0", PYTHONUNBUFFERED="1")
+    # Bus options reach every node through WOLFNAV_* variables, whatever its graph's args say:
+    # --cmd-vel-type too, so that every service that publishes, takes or records cmd_vel agrees.
+    env = dict(os.environ, WOLFNAV_CONNECT=endpoint, WOLFNAV_LISTEN="tcp/127.0.0.1:0", PYTHONUNBUFFERED="1",
+               WOLFNAV_CMD_VEL_TYPE=cmd_vel_type)
     env.pop("WOLFNAV_ZENOH_CONFIG", None)
+    env.pop(params.ENV, None)
+    if params_file is not None:
+        env[params.ENV] = str(params_file)
     env.pop("WOLFNAV_MODE", None)
+    env["WOLFNAV_ROS_DISCOVERY"] = ros_discovery
     if zenoh_config:
         # Every link goes through the launcher's router, where the file's TLS and access control
         # hold: clients open no listening port of their own that a peer could reach around it.
@@ -206,10 +274,12 @@ def main(args: argparse.Namespace) -> int:
         if ns not in buses:
             if not buses:  # the first is the router everyone connects to
                 opts = BusOptions(listen=[] if named_in_config else [endpoint], mode="router", namespace=ns,
-                                  zenoh_config=zenoh_config)
+                                  zenoh_config=zenoh_config, ros_discovery=ros_discovery,
+                                  ros_domain_id=ros.ros_domain_id)
                 buses[ns] = Node("launcher", opts, default_mode="router")
             else:
-                opts = BusOptions(connect=[endpoint], mode="client", namespace=ns, zenoh_config=zenoh_config)
+                opts = BusOptions(connect=[endpoint], mode="client", namespace=ns, zenoh_config=zenoh_config,
+                                  ros_discovery=ros_discovery, ros_domain_id=ros.ros_domain_id)
                 buses[ns] = Node("launcher", opts, default_mode="client", token=False)
         return buses[ns]
 
@@ -220,8 +290,10 @@ def main(args: argparse.Namespace) -> int:
 
     for i, r in enumerate(robot_specs):
         sc = scenario if r.scenario == scenario_ref else load_scenario(r.scenario)
-        robots.append(_Robot(r, sc, RunMonitor(goal=sc.robot.goal, goal_tolerance_m=sc.robot.goal_tolerance_m,
-                                               timeout_s=args.timeout, stop_on_collision=not args.continue_on_collision),
+        tolerance_m = robot_description(params_file, sc).goal_tolerance_m
+        robots.append(_Robot(r, sc, RunMonitor(goal=sc.robot.goal, goal_tolerance_m=tolerance_m,
+                                               timeout_s=args.timeout, stop_on_collision=not args.continue_on_collision,
+                                               stall_wall_s=args.stall_s),
                              bus(r.namespace)))
     for s in nodes:
         bus(s.namespace)

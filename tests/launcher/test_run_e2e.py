@@ -1,5 +1,6 @@
 """End to end: `wolfnav run` spawning every service as a real process, headless, lockstep unless said."""
 import json
+import math
 import os
 import signal
 import subprocess
@@ -13,14 +14,14 @@ from mcap.reader import make_reader
 
 from wolfnav.schemas import codec
 from wolfnav.schemas.messages import to_sec
-from wolfnav.world.scenario import list_scenarios
+from wolfnav.world.scenario import list_scenarios, load_scenario
 from wolfnav import topics
 from tests.procs import REPO, wolfnav_cmd
 
 pytestmark = pytest.mark.process
 
 EXPECTED_TOPICS = {"/clock", "/odom", "/scan", "/cmd_vel", "/map", "/goal_pose", "/plan", "/local_plan",
-                   "/sim/obstacles", "/sim/status", "/planner/status", "/controller/status"}
+                   "/sim/obstacles", "/sim/status", "/planner/status", "/controller/status", "/tf", "/tf_static"}
 
 
 def run(*args, tmp_path: Path, name="run", wait=True, timeout=300):
@@ -84,7 +85,11 @@ class SimClock:
 
 @pytest.mark.parametrize("scenario", [name for name, _ in list_scenarios()])
 def test_every_packaged_scenario_reaches_the_goal_without_collision(scenario, tmp_path):
-    code, out, err, log = run(scenario, "--rate", "0", tmp_path=tmp_path)
+    extra = []
+    if scenario == "paper-s1":  # this one's run also takes a parameters file (docs/interfaces.md §8)
+        (tmp_path / "params.yaml").write_text("planner:\n  ros__parameters:\n    iterations: 80\n")
+        extra = ["--params", str(tmp_path / "params.yaml")]
+    code, out, err, log = run(scenario, "--rate", "0", *extra, tmp_path=tmp_path)
     s = summary(out)
     assert code == 0 and s["reached"], (s, err[-2000:])
     assert s["collisions"] == 0
@@ -96,6 +101,10 @@ def test_every_packaged_scenario_reaches_the_goal_without_collision(scenario, tm
         meta = {m.name: m.metadata for m in make_reader(f).iter_metadata()}
     counts = [v for k, v in meta.items() if "count" in k]
     assert counts, f"no counts metadata in {list(meta)}"
+    # the resolved parameters: every section, the file's value where it gave one
+    resolved = meta["wolfnav"]["params"]
+    assert "controller:\n  ros__parameters:\n" in resolved and "radius_m: " in resolved
+    assert ("iterations: 80  #" if extra else "iterations: 100  #") in resolved
 
 
 def _odom_sequence(log):
@@ -112,11 +121,46 @@ def _odom_sequence(log):
     return [d for i, d in enumerate(seq) if i == 0 or d != seq[i - 1]], rec.recovered
 
 
+def _comparable(log) -> tuple[float, dict[str, list]]:
+    """The run's last sim tick, and every topic's messages before it in a form two lockstep runs
+    must share: repeats dropped (a waiting lockstep sim republishes its state a wall-clock-dependent
+    number of times), the planner's own wall-clock timing taken out, and the map server's start-up
+    rosout line and the planner's waiting words (no_map, no_pose: which of map, goal and odom came
+    first) left out, races in any run (rosout is not latched: the recorder may not listen yet). The sim's own t = 0 state (republished while it waits for the first command,
+    its watchdog flag depending on how long that took) and what answers the last tick (racing the
+    launcher's stop) are left out too."""
+    import re
+    items: list[tuple[str, float | None, object]] = []
+    with open(log, "rb") as f:
+        for schema, ch, msg in make_reader(f).iter_messages(log_time_order=False):
+            d = codec.decode(schema.name, msg.data)
+            stamp = to_sec(d.header.stamp) if hasattr(d, "header") else None
+            item = msg.data
+            if ch.topic in ("/planner/status", "/rosout"):
+                text = re.sub(r"\d+ ms", "_ ms", d.reason if ch.topic == "/planner/status" else d.msg)
+                if (ch.topic == "/rosout" and d.name == "mapserver") or \
+                        (ch.topic == "/planner/status" and d.status in ("no_map", "no_pose")):
+                    continue
+                item = (d.status, d.plan_id, d.length_m, text) if ch.topic == "/planner/status" else (d.name, text)
+            items.append((ch.topic, stamp, item))
+    end = max(stamp for topic, stamp, _ in items if topic == "/sim/status")
+    out: dict[str, list] = {}
+    for topic, stamp, item in items:
+        if stamp is not None and (stamp >= end or (stamp == 0 and "sim" in getattr(topics.TOPICS.get(topic[1:]), "publishers", ()))):
+            continue
+        seq = out.setdefault(topic, [])
+        if not seq or seq[-1] != item:
+            seq.append(item)
+    return end, out
+
+
 def test_same_seed_gives_identical_odom_sequences(tmp_path):
     """Lockstep determinism whatever the outcome: paper-dyn-2 at seed 5 ends in a contact with a
-    mover (obstacle 8) at t = 13.1 s, and does so identically every time."""
+    mover (obstacle 8) at t = 13.1 s, and does so identically every time. The second run speaks
+    rmw_zenoh_cpp's keys and attachments (--ros-discovery rmw_zenoh) and must not differ: the same
+    topics recorded under their ROS names, the same payloads."""
     a = run("paper-dyn-2", "--rate", "0", "--seed", "5", tmp_path=tmp_path, name="a")
-    b = run("paper-dyn-2", "--rate", "0", "--seed", "5", tmp_path=tmp_path, name="b")
+    b = run("paper-dyn-2", "--rate", "0", "--seed", "5", "--ros-discovery", "rmw_zenoh", tmp_path=tmp_path, name="b")
     assert a[0] in (0, 1) and a[0] == b[0], (a[2][-1500:], b[2][-1500:])
     sa, sb = summary(a[1]), summary(b[1])
     assert {k: v for k, v in sa.items() if k != "log"} == {k: v for k, v in sb.items() if k != "log"}
@@ -132,6 +176,11 @@ def test_same_seed_gives_identical_odom_sequences(tmp_path):
         assert n >= 0.9 * max(len(oa), len(ob))
         oa, ob = oa[:n], ob[:n]
     assert oa == ob
+    if not (cut_a or cut_b):
+        (end_a, ma), (end_b, mb) = _comparable(a[3]), _comparable(b[3])
+        assert end_a == end_b and sorted(ma) == sorted(mb)
+        assert {t: len(v) for t, v in ma.items()} == {t: len(v) for t, v in mb.items()}
+        assert ma == mb
 
 
 def kill_mid_run(tmp_path, service, at_s, rate, scenario="paper-s1"):
@@ -151,6 +200,7 @@ def kill_mid_run(tmp_path, service, at_s, rate, scenario="paper-s1"):
     s = summary(out)
     assert proc.returncode == 0 and s["reached"] and s["collisions"] == 0, (s, err[-2000:])
     assert s["restarts"] == {service: 1}
+    clock.summary = s
     return clock, log
 
 
@@ -179,6 +229,24 @@ def test_recorder_killed_the_log_is_recoverable(tmp_path):
     assert "recover" in r.stderr.lower()
     rep = json.loads(r.stdout.strip().splitlines()[-1])
     assert rep["path_length_m"] > 0 and rep["recovered"]
+
+
+def test_lockstep_holds_time_while_the_recorder_restarts_so_the_log_ends_at_the_goal(tmp_path):
+    # Before the hold, a lockstep run finished before the restarted recorder subscribed: its part
+    # held one latched goal_pose and no odom, and the recording said nothing of how the run ended.
+    from wolfnav.bench import chaos_logs
+    clock, log = kill_mid_run(tmp_path, "recorder", 3.0, "0")
+    parts = chaos_logs.recording_parts(log)
+    assert len(parts) == 2, parts
+    odom = [codec.decode("nav_msgs/msg/Odometry", d) for t, _, d in read_log(parts[1]) if t == "/odom"]
+    stamps = [to_sec(o.header.stamp) for o in odom]
+    assert stamps and stamps[0] <= 3.5, f"the second part starts at t = {stamps[:1]} s, not where the first stopped"
+    robot = load_scenario("paper-s1").robot
+    end = odom[-1].pose.pose.position
+    assert math.hypot(end.x - robot.goal[0], end.y - robot.goal[1]) <= robot.goal_tolerance_m
+    assert stamps[-1] >= clock.summary["time_s"] - 0.1, (stamps[-1], clock.summary)
+    sim_log = (tmp_path / "run.services" / "sim.log").read_text()
+    assert "time goes on at t =" in sim_log, sim_log[-2000:]
 
 
 def test_garbage_on_every_key_during_a_run(tmp_path):
