@@ -30,13 +30,15 @@ def bus(router):
 
     bus("controller") -> Node acting as that service (strict table rules),
     bus("test", strict=False) -> a Node free to use any key.
+    bus("test", mode="client") -> one that reaches the others only through the router (see
+    tests/controller/test_controller_node.py's fake_sim for why).
     """
     from wolfnav.bus import BusOptions, Node
 
     nodes = []
 
-    def make(service: str, strict: bool = True, **kw) -> Node:
-        n = Node(service, BusOptions(connect=[router]), strict=strict, **kw)
+    def make(service: str, strict: bool = True, mode: str = "", **kw) -> Node:
+        n = Node(service, BusOptions(connect=[router], mode=mode), strict=strict, **kw)
         nodes.append(n)
         return n
 

@@ -36,8 +36,13 @@ def answer(node, stamp, timeout_s=5.0) -> dict:
 
 def fake_sim(bus, keys=("cmd_vel", "controller/status")):
     """The test's node in the sim's place, subscribed to keys, once the controller is up:
-    (node, odom publisher, scan publisher)."""
-    node = bus("test", strict=False)
+    (node, odom publisher, scan publisher).
+
+    A zenoh client, not a peer: two peers that meet at the router open a direct link some time
+    after they start, and a sample sent just after the switch can overtake one still on its way
+    through the router (seen under load: scan(0) before odom(0), answered stale_input). A client
+    sends everything through the router, in the order it was published."""
+    node = bus("test", strict=False, mode="client")
     for key in keys:
         node.subscribe(key)
     assert not node.wait_for(["controller"], timeout_s=15), "controller did not come up"
