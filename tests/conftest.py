@@ -1,27 +1,13 @@
-import atexit
-
 import pytest
 
-from tests.procs import Router, kill_leftovers
-
-atexit.register(kill_leftovers)  # an interrupted session (Ctrl-C, pytest-timeout) too
-
-
-@pytest.fixture(autouse=True)
-def _no_process_left_behind():
-    """Whatever a test did, no process it spawned outlives it (tests/procs.LIVE)."""
-    yield
-    kill_leftovers()
+# Leftover processes: the testing kit's pytest plugin (wolfnav.testing.plugin) kills what
+# tests/procs.spawn started after every test, and its atexit hook at an interrupted session's end.
 
 
 @pytest.fixture
-def router():
-    """A router process on a free loopback port; yields its endpoint."""
-    r = Router()
-    try:
-        yield r.endpoint
-    finally:
-        r.close()
+def router(wolfnav_router):
+    """A router process on a free loopback port; yields its endpoint (the kit's wolfnav_router)."""
+    return wolfnav_router
 
 
 @pytest.fixture

@@ -1,78 +1,17 @@
-"""Process-test helpers: a router on a free loopback port, services as real OS processes in their
-own process groups, stopped with SIGINT (SIGKILL after a bounded wait). Waits are on sockets,
-liveliness or messages, never fixed sleeps."""
+"""The project's process-test helpers: wolfnav.testing.procs (the testing kit users get too), with
+every process started from the repository's root."""
 from __future__ import annotations
 
-import os
-import signal
-import subprocess
-import sys
-import time
 from pathlib import Path
 
 from wolfnav.netutil import free_port, stop_process_group, wait_port  # noqa: F401  (re-exported)
+from wolfnav.testing import procs as _kit
+from wolfnav.testing.procs import LIVE, Router, kill, kill_leftovers, stop, wolfnav_cmd  # noqa: F401
 
 REPO = Path(__file__).resolve().parent.parent
 
-# Every process spawn() started and nobody has stopped yet: conftest's autouse fixture kills what
-# is left after each test, so a test that fails half-way leaves no process behind.
-LIVE: set[subprocess.Popen] = set()
 
-
-def kill_leftovers() -> list[int]:
-    """SIGKILL the process group of every spawned process still running; their pids."""
-    left = []
-    for proc in list(LIVE):
-        if proc.poll() is None:
-            left.append(proc.pid)
-            kill(proc)
-        LIVE.discard(proc)
-    return left
-
-
-def wolfnav_cmd(*args: str) -> list[str]:
-    return [sys.executable, "-m", "wolfnav.cli", *args]
-
-
-def spawn(args: list[str], endpoint: str | None = None, env: dict | None = None, **kw) -> subprocess.Popen:
-    """Start `wolfnav ARGS...` as its own process group, connected to `endpoint`."""
-    full_env = dict(os.environ)
-    full_env.pop("WOLFNAV_LISTEN", None)
-    if endpoint:
-        full_env["WOLFNAV_CONNECT"] = endpoint
-    full_env["PYTHONUNBUFFERED"] = "1"
-    full_env.update(env or {})
-    kw.setdefault("stdout", subprocess.PIPE)
-    kw.setdefault("stderr", subprocess.PIPE)
-    proc = subprocess.Popen(wolfnav_cmd(*args), cwd=REPO, env=full_env, start_new_session=True, **kw)
-    LIVE.add(proc)
-    return proc
-
-
-def stop(proc: subprocess.Popen, timeout_s: float = 10.0) -> int:
-    """SIGINT the process group, SIGKILL it if it has not exited within timeout_s; the exit code."""
-    try:
-        return stop_process_group(proc, timeout_s)
-    finally:
-        LIVE.discard(proc)
-
-def kill(proc: subprocess.Popen) -> None:
-    try:
-        os.killpg(proc.pid, signal.SIGKILL)
-    except ProcessLookupError:
-        pass
-    proc.wait()
-    LIVE.discard(proc)
-
-
-class Router:
-    """`wolfnav router` on a free port; `endpoint` for everyone to connect to."""
-
-    def __init__(self):
-        self.port = free_port()
-        self.endpoint = f"tcp/127.0.0.1:{self.port}"
-        self.proc = spawn(["router", "--listen", self.endpoint])
-        wait_port(self.port)
-
-    def close(self) -> int:
-        return stop(self.proc)
+def spawn(args: list[str], endpoint: str | None = None, env: dict | None = None, **kw):
+    """wolfnav.testing.procs.spawn, in the repository's root unless told otherwise."""
+    kw.setdefault("cwd", REPO)
+    return _kit.spawn(args, endpoint, env, **kw)

@@ -42,18 +42,30 @@ def _stamp(msg) -> float:
     return m.to_sec(msg.header.stamp)
 
 
-def _contact(log):
-    """(t, what) of the first contact the sim reported, what = obstacle index (int) or "wall"; None if none."""
+def contacts(log) -> list[tuple[float, int | str]]:
+    """(t, what) of every contact the sim reported, in time order; what = obstacle index (int) or
+    "wall". From its rosout lines; without them, each sim/status whose collisions count grew."""
+    found = []
     for _, msg in sorted(log.decoded("rosout"), key=lambda e: e[0].log_time_ns):
         if msg.name.startswith("sim"):
             hit = _CONTACT_LINE.search(msg.msg)
             if hit:
-                return float(hit.group(3)), ("wall" if hit.group(2) is None else int(hit.group(2)))
+                found.append((float(hit.group(3)), "wall" if hit.group(2) is None else int(hit.group(2))))
+    if found:
+        return found
+    seen = 0
     for s in sorted((msg for _, msg in log.decoded("sim/status")), key=_stamp):
-        if s.collisions > 0:
+        if s.collisions > seen:
+            seen = s.collisions
             what = s.last_contact
-            return _stamp(s), (int(what) if what.isdigit() else what or "unknown")
-    return None
+            found.append((_stamp(s), int(what) if what.isdigit() else what or "unknown"))
+    return found
+
+
+def _contact(log):
+    """(t, what) of the first contact the sim reported; None if none."""
+    found = contacts(log)
+    return found[0] if found else None
 
 
 def _markers_at(log, t: float):

@@ -70,7 +70,7 @@ def _utc_stamp() -> str:
     return dt.datetime.now(dt.timezone.utc).strftime("%Y%m%dT%H%M%SZ")
 
 
-def _validate(args) -> None:
+def validate_args(args) -> None:
     if not (args.rate >= 0 and math.isfinite(args.rate)):
         raise InputError(f"must be a finite number >= 0, not {args.rate}", field="--rate")
     if not (args.timeout > 0 and math.isfinite(args.timeout)):
@@ -98,7 +98,8 @@ def graph_variables(args, scenario, scenario_ref: str, record: Path | None, viz_
     }
 
 
-def _services(nodes: list[NodeSpec], logs_dir: Path, env: dict) -> list[ServiceProcess]:
+def make_services(nodes: list[NodeSpec], logs_dir: Path, env: dict) -> list[ServiceProcess]:
+    """One ServiceProcess per node, not started, each with its namespace and its log file."""
     out = []
     for spec in nodes:
         node_env = dict(env)
@@ -108,8 +109,61 @@ def _services(nodes: list[NodeSpec], logs_dir: Path, env: dict) -> list[ServiceP
             node_env.pop("WOLFNAV_NAMESPACE", None)
         out.append(ServiceProcess(spec.name, spec.argv(), node_env, logs_dir / f"{spec.name}.log",
                                   restartable=spec.restart != "never", max_restarts=spec.max_restarts,
-                                  backoff_s=spec.backoff_s, spec=spec))
+                                  backoff_s=spec.backoff_s, spec=spec, foreign=spec.foreign))
     return out
+
+
+def service_env(endpoint: str, zenoh_config: str) -> dict:
+    """The environment every service of a run starts with: connected to the run's router."""
+    env = dict(os.environ, WOLFNAV_CONNECT=endpoint, WOLFNAV_LISTEN="tcp/127.0.0.1:0", PYTHONUNBUFFERED="1")
+    env.pop("WOLFNAV_ZENOH_CONFIG", None)
+    env.pop("WOLFNAV_MODE", None)
+    if zenoh_config:
+        # Every link goes through the launcher's router, where the file's TLS and access control
+        # hold: clients open no listening port of their own that a peer could reach around it.
+        env.update(WOLFNAV_ZENOH_CONFIG=str(Path(zenoh_config).resolve()), WOLFNAV_MODE="client")
+        env.pop("WOLFNAV_LISTEN")
+    return env
+
+
+def open_bus(buses: dict[str, Node], ns: str, endpoint: str, zenoh_config: str = "", named_in_config: bool = False,
+             service: str = "launcher", strict: bool = True) -> Node:
+    """The run's session in namespace `ns`, opened once: the first one is the router everyone
+    connects to, the others are clients of it."""
+    if ns not in buses:
+        if not buses:
+            opts = BusOptions(listen=[] if named_in_config else [endpoint], mode="router", namespace=ns,
+                              zenoh_config=zenoh_config)
+            buses[ns] = Node(service, opts, default_mode="router", strict=strict)
+        else:
+            opts = BusOptions(connect=[endpoint], mode="client", namespace=ns, zenoh_config=zenoh_config)
+            buses[ns] = Node(service, opts, default_mode="client", token=False, strict=strict)
+    return buses[ns]
+
+
+def start_graph(services: list[ServiceProcess], buses: dict[str, Node], publish_goals, timeout_s: float,
+                on_started=lambda: None) -> list[ServiceProcess]:
+    """The graph's two phases: the before_goal nodes, their liveliness tokens awaited, the goals
+    published, then the after_goal nodes (the sim), so that time starts with everyone listening.
+    Those that never came alive (or died): [] when everyone is up."""
+    before_sim = [s for s in services if s.spec.start == "before_goal"]
+    after_goal = [s for s in services if s.spec.start == "after_goal"]
+    for s in before_sim:
+        s.start()
+    missing = wait_alive(buses, before_sim, timeout_s)
+    if missing:
+        return missing
+    publish_goals()
+    for s in after_goal:
+        s.start()
+    on_started()
+    return wait_alive(buses, after_goal, timeout_s)
+
+
+def stop_graph(services: list[ServiceProcess]) -> None:
+    """Everyone stopped; the recorder (stop = "last") after the others, so it gets all they said."""
+    stop_all([s for s in services if s.spec.stop != "last"])
+    stop_all([s for s in services if s.spec.stop == "last"])
 
 
 class _Progress:
@@ -136,7 +190,7 @@ class _Progress:
 
 
 @dataclass
-class _Robot:
+class RefereedRobot:
     """One refereed robot: its bus (the launcher's session in its namespace) and its monitor."""
     spec: RobotSpec
     scenario: object
@@ -144,6 +198,23 @@ class _Robot:
     bus: Node
     last_status_wall: float = 0.0
     pending_wall: float = 0.0  # since when its monitor waits for the odom of a deciding stamp
+
+    def handle(self, ev) -> None:
+        with self.bus.guard(ev.key):
+            self.monitor.handle(ev.key, ev.msg)
+        if ev.key == "sim/status":
+            self.last_status_wall = time.monotonic()
+
+    def check(self, now: float) -> None:
+        """The wall-clock rules of a run: a deciding stamp's odom waited for at most SETTLE_WAIT_S,
+        sim time that stalls, a sim/status that stops coming."""
+        if not self.monitor.pending:
+            self.pending_wall = now
+        elif now - self.pending_wall > SETTLE_WAIT_S:  # the odom of the deciding stamp never came
+            self.monitor.settle()
+        self.monitor.check_stall(now)
+        if not self.monitor.outcome.done and now - self.last_status_wall > STALL_TIMEOUT_S:
+            self.monitor.finish(False, f"no sim/status for {STALL_TIMEOUT_S:g} s of wall time")
 
 
 def _bus_endpoint(zenoh_config: str) -> tuple[str, bool]:
@@ -166,7 +237,7 @@ def _bus_endpoint(zenoh_config: str) -> tuple[str, bool]:
 def main(args: argparse.Namespace) -> int:
     from wolfnav.world.scenario import load_scenario, resolve
 
-    _validate(args)
+    validate_args(args)
     graph = load_graph(resolve_graph(args.graph))  # InputError -> exit 2 before anything starts
     scenario = load_scenario(args.scenario)
     scenario_ref = str(resolve(args.scenario))
@@ -188,30 +259,15 @@ def main(args: argparse.Namespace) -> int:
     robot_specs, nodes = graph.instantiate(graph_variables(args, scenario, scenario_ref, record, viz_file))
 
     endpoint, named_in_config = _bus_endpoint(zenoh_config)
-    env = dict(os.environ, WOLFNAV_CONNECT=endpoint, WOLFNAV_LISTEN="tcp/127.0.0.1:0", PYTHONUNBUFFERED="1")
-    env.pop("WOLFNAV_ZENOH_CONFIG", None)
-    env.pop("WOLFNAV_MODE", None)
-    if zenoh_config:
-        # Every link goes through the launcher's router, where the file's TLS and access control
-        # hold: clients open no listening port of their own that a peer could reach around it.
-        env.update(WOLFNAV_ZENOH_CONFIG=str(Path(zenoh_config).resolve()), WOLFNAV_MODE="client")
-        env.pop("WOLFNAV_LISTEN")
+    env = service_env(endpoint, zenoh_config)
 
     stopping = {"signal": False}
     events: queue.Queue = queue.Queue(maxsize=10000)
-    robots: list[_Robot] = []
+    robots: list[RefereedRobot] = []
     buses: dict[str, Node] = {}
 
     def bus(ns: str) -> Node:
-        if ns not in buses:
-            if not buses:  # the first is the router everyone connects to
-                opts = BusOptions(listen=[] if named_in_config else [endpoint], mode="router", namespace=ns,
-                                  zenoh_config=zenoh_config)
-                buses[ns] = Node("launcher", opts, default_mode="router")
-            else:
-                opts = BusOptions(connect=[endpoint], mode="client", namespace=ns, zenoh_config=zenoh_config)
-                buses[ns] = Node("launcher", opts, default_mode="client", token=False)
-        return buses[ns]
+        return open_bus(buses, ns, endpoint, zenoh_config, named_in_config)
 
     def on_signal(signum: int) -> None:
         stopping["signal"] = True
@@ -220,7 +276,7 @@ def main(args: argparse.Namespace) -> int:
 
     for i, r in enumerate(robot_specs):
         sc = scenario if r.scenario == scenario_ref else load_scenario(r.scenario)
-        robots.append(_Robot(r, sc, RunMonitor(goal=sc.robot.goal, goal_tolerance_m=sc.robot.goal_tolerance_m,
+        robots.append(RefereedRobot(r, sc, RunMonitor(goal=sc.robot.goal, goal_tolerance_m=sc.robot.goal_tolerance_m,
                                                timeout_s=args.timeout, stop_on_collision=not args.continue_on_collision),
                              bus(r.namespace)))
     for s in nodes:
@@ -242,25 +298,13 @@ def main(args: argparse.Namespace) -> int:
     rosout = {ns: b.publisher("rosout") for ns, b in buses.items()}
     goal_pubs = [r.bus.publisher("goal_pose") for r in robots]
 
-    services = _services(nodes, logs_dir, env)
+    services = make_services(nodes, logs_dir, env)
     progress = _Progress(args.quiet)
     exit_code = 1
     monitors = [r.monitor for r in robots]
     try:
-        before_sim = [s for s in services if s.spec.start == "before_goal"]
-        after_goal = [s for s in services if s.spec.start == "after_goal"]
-        for s in before_sim:
-            s.start()
-        missing = _wait_alive(buses, before_sim, STARTUP_TIMEOUT_S)
-        if missing:
-            return _startup_failure(missing, services, node)
-        for r, pub in zip(robots, goal_pubs):
-            gx, gy = r.scenario.robot.goal
-            pub.put(m.pose_stamped(0.0, gx, gy, 0.0))
-        for s in after_goal:
-            s.start()
-        _write_state(logs_dir, endpoint, services)
-        missing = _wait_alive(buses, after_goal, STARTUP_TIMEOUT_S)
+        missing = start_graph(services, buses, lambda: publish_goals(robots, goal_pubs), STARTUP_TIMEOUT_S,
+                              on_started=lambda: write_state(logs_dir, endpoint, services))
         if missing:
             return _startup_failure(missing, services, node)
         log.info("all services up on %s; driving %s with %s + %s at rate %g (graph %s)", endpoint, scenario.name,
@@ -274,24 +318,14 @@ def main(args: argparse.Namespace) -> int:
             except queue.Empty:
                 ev = None
             if ev is not None:
-                r = robots[i]
-                with r.bus.guard(ev.key):
-                    r.monitor.handle(ev.key, ev.msg)
-                if ev.key == "sim/status":
-                    r.last_status_wall = time.monotonic()
+                robots[i].handle(ev)
             progress.show("  |  ".join(mo.progress_line() for mo in monitors))
             now = time.monotonic()
             for r in robots:
-                if not r.monitor.pending:
-                    r.pending_wall = now
-                elif now - r.pending_wall > SETTLE_WAIT_S:  # the odom of the deciding stamp never came
-                    r.monitor.settle()
-                r.monitor.check_stall(now)
-                if not r.monitor.outcome.done and now - r.last_status_wall > STALL_TIMEOUT_S:
-                    r.monitor.finish(False, f"no sim/status for {STALL_TIMEOUT_S:g} s of wall time")
+                r.check(now)
             for s in services:
                 if _supervise(s, now, rosout[s.spec.namespace], monitors, log):
-                    _write_state(logs_dir, endpoint, services)
+                    write_state(logs_dir, endpoint, services)
         progress.show("  |  ".join(mo.progress_line() for mo in monitors), force=True)
         progress.end()
         for mo in monitors:
@@ -299,13 +333,11 @@ def main(args: argparse.Namespace) -> int:
                 mo.finish(False, "interrupted")
         exit_code = 0 if all(mo.outcome.reached for mo in monitors) else 1
     finally:
-        # The recorder goes last, so that it gets everything the others said up to their end.
-        stop_all([s for s in services if s.spec.stop != "last"])
-        stop_all([s for s in services if s.spec.stop == "last"])
+        stop_graph(services)
         for b in reversed(list(buses.values())):
             b.close()
 
-    summary = _summary(robots, {s.spec.namespace: s.spec.output for s in services if s.spec.command == "recorder"})
+    summary = summarize(robots, {s.spec.namespace: s.spec.output for s in services if s.spec.command == "recorder"})
     summary.update(scenario=scenario.name, planner=args.planner, controller=args.controller, seed=args.seed,
                    rate=args.rate, restarts={s.name: s.restarts for s in services if s.restarts})
     if viz_file is not None:
@@ -314,7 +346,14 @@ def main(args: argparse.Namespace) -> int:
     return exit_code
 
 
-def _summary(robots: list[_Robot], recordings: dict[str, str]) -> dict:
+def publish_goals(robots: list[RefereedRobot], goal_pubs) -> None:
+    """Each robot's goal from its scenario, on its latched goal_pose."""
+    for r, pub in zip(robots, goal_pubs):
+        gx, gy = r.scenario.robot.goal
+        pub.put(m.pose_stamped(0.0, gx, gy, 0.0))
+
+
+def summarize(robots: list[RefereedRobot], recordings: dict[str, str]) -> dict:
     """One robot: its monitor's summary (the keys of docs/interfaces.md §2). Several: the same keys over all of them
     (reached only if every one did; log: the first robot's) and each robot's own under `robots`,
     by namespace. A robot's log is what the recorder in its namespace writes."""
@@ -362,7 +401,7 @@ def _supervise(s: ServiceProcess, now: float, rosout, monitors: list[RunMonitor]
     return False
 
 
-def _write_state(logs_dir: Path, endpoint: str, services: list[ServiceProcess]) -> None:
+def write_state(logs_dir: Path, endpoint: str, services: list[ServiceProcess]) -> None:
     """logs_dir/run.json: the bus endpoint and each service's pid, for tools and fault tests."""
     state = {"endpoint": endpoint, "pids": {s.name: s.proc.pid for s in services if s.proc is not None}}
     tmp = logs_dir / "run.json.tmp"
@@ -384,7 +423,7 @@ def _restart(s: ServiceProcess, rosout, t: float, log) -> None:
     rosout.put(m.log(t, "launcher", f"restarted {s.name} (try {s.restarts}/{s.max_restarts})", 20))
 
 
-def _wait_alive(buses: dict[str, Node], services: list[ServiceProcess], timeout_s: float) -> list[ServiceProcess]:
+def wait_alive(buses: dict[str, Node], services: list[ServiceProcess], timeout_s: float) -> list[ServiceProcess]:
     """Wait for every service's liveliness token (wolfnav/alive/<service> in its namespace); those
     that never came (or died) are returned."""
     alive: set[tuple[str, str]] = set()

@@ -77,6 +77,10 @@ class NodeSpec:
     note: str = ""
     variables: dict = field(default_factory=dict, repr=False)
     source: str = ""
+    # A node that is not a wolfnav service: `command` is then an executable and argv() its whole
+    # command line. Graph files cannot say so (compose.yaml has no image for it); wolfnav.testing
+    # puts a user's own node into a graph this way.
+    foreign: bool = False
 
     def argv(self, output: str | None = None) -> list[str]:
         """The subcommand and its arguments, filled in; `output` replaces the declared output."""

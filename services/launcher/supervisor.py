@@ -31,7 +31,7 @@ def _load_prctl():
 _PRCTL = _load_prctl()  # looked up here, in the parent: the child between fork and exec does no imports
 
 
-def _stop_with_parent() -> None:
+def stop_with_parent() -> None:
     """In the child, before exec: SIGTERM it when the launcher dies (Linux PR_SET_PDEATHSIG = 1).
 
     A service runs in a session of its own so that a Ctrl-C in the terminal reaches the launcher
@@ -56,13 +56,18 @@ class ServiceProcess:
     next_start: float = 0.0  # monotonic time before which a restart waits
     pending_restart: bool = False
     spec: "NodeSpec | None" = None  # the graph node it runs (arguments, restart policy, output)
+    foreign: bool = False  # argv is a whole command line (a user's own node, wolfnav.testing), not a subcommand
+
+    def command_line(self) -> list[str]:
+        """What is executed: `python -m wolfnav.cli ARGV...`, or a foreign node's argv as given."""
+        return list(self.argv) if self.foreign else [sys.executable, "-m", "wolfnav.cli", *self.argv]
 
     def start(self) -> None:
         self.log_path.parent.mkdir(parents=True, exist_ok=True)
         out = open(self.log_path, "ab")
-        self.proc = subprocess.Popen([sys.executable, "-m", "wolfnav.cli", *self.argv], env=self.env,
+        self.proc = subprocess.Popen(self.command_line(), env=self.env,
                                      stdout=out, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
-                                     start_new_session=True, preexec_fn=_stop_with_parent)
+                                     start_new_session=True, preexec_fn=stop_with_parent)
         out.close()
 
     @property

@@ -98,7 +98,11 @@ class Log:
     def decoded(self, key: str) -> list[tuple[Message, Any]]:
         """Every typed message of `key` that a service on the bus would have been handed, decoded
         (see iter_decoded); payloads set aside are left out."""
-        return [(m, msg) for m, msg in self.iter_decoded() if m.key == key]
+        # Only this key is decoded (and clock and odom, for a Twist's stamp): a caller asking for
+        # several keys in turn (report, the bench judge) decodes each message once, not once per key.
+        twist = any(m.key == key and m.type == TWIST for m in self.messages)
+        subset = [m for m in self.messages if m.key == key or (twist and m.key in ("clock", "odom"))]
+        return [(m, msg) for m, msg in _decoded(subset) if m.key == key]
 
     def rejected(self) -> Counter[str]:
         """Per key, the typed messages that `decoded` leaves out (the bus would have dropped them)."""
@@ -111,25 +115,30 @@ class Log:
         decodes, its values are finite, its sizes and positions make sense), in log order; a
         Twist comes as a TwistStamped whose stamp is the latest clock or odom stamp before it (a
         Twist carries none)."""
-        sim_ns = 0
-        for m in self.messages:
-            if not m.type:
-                continue
-            try:
-                msg = validate.decode(m.type, m.data)
-            except codec.DecodeError:
-                continue
-            if m.key in ("clock", "odom") and m.stamp_ns is not None:
-                sim_ns = m.stamp_ns
-            if m.type == TWIST:
-                msg = msgs.TwistStamped(header=msgs.header(sim_ns * 1e-9, "base_link"), twist=msg)
-            yield m, msg
+        return _decoded(self.messages)
 
     def rejected(self) -> Counter[str]:
         """Per key, the typed messages that `decoded` leaves out (the bus would have dropped them)."""
         typed = Counter(m.key for m in self.messages if m.type)
         typed.subtract(m.key for m, _ in self.iter_decoded())
         return +typed
+
+
+def _decoded(messages: Iterable[Message]) -> Iterator[tuple[Message, Any]]:
+    """Log.iter_decoded over these messages."""
+    sim_ns = 0
+    for m in messages:
+        if not m.type:
+            continue
+        try:
+            msg = validate.decode(m.type, m.data)
+        except codec.DecodeError:
+            continue
+        if m.key in ("clock", "odom") and m.stamp_ns is not None:
+            sim_ns = m.stamp_ns
+        if m.type == TWIST:
+            msg = msgs.TwistStamped(header=msgs.header(sim_ns * 1e-9, "base_link"), twist=msg)
+        yield m, msg
 
 
 def _check_magic(path: str) -> None:
