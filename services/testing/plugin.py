@@ -8,7 +8,7 @@ Fixtures:
     wolfnav_bus      a BusClient connected to wolfnav_router
 
 After every test, processes that wolfnav.testing.procs.spawn started and nobody stopped are
-killed. Importing this module costs nothing: the kit is imported when a fixture is used.
+killed. A failed test using wolfnav_launch shows the last lines of each service's log in its report. Importing this module costs nothing: the kit is imported when a fixture is used.
 """
 from __future__ import annotations
 
@@ -24,6 +24,17 @@ def pytest_runtest_teardown(item, nextitem):
         procs.kill_leftovers()
 
 
+@pytest.hookimpl(hookwrapper=True)
+def pytest_runtest_makereport(item, call):
+    outcome = yield
+    rep = outcome.get_result()
+    start = getattr(item, "funcargs", {}).get("wolfnav_launch")
+    if rep.failed and start is not None:
+        for i, run in enumerate(getattr(start, "runs", [])):
+            for s in run.services:
+                rep.sections.append((f"wolfnav launch {i}: {s.name}.log (last lines)", s.tail(20)))
+
+
 @pytest.fixture
 def wolfnav_launch(tmp_path):
     from wolfnav.testing.launch import Launch
@@ -36,6 +47,7 @@ def wolfnav_launch(tmp_path):
         runs.append(run)
         return run.start()
 
+    start.runs = runs
     yield start
     for run in reversed(runs):
         run.stop()

@@ -178,7 +178,8 @@ def first_difference(a: Any, b: Any, tolerance: float | dict[str, float] | None 
         tol = _tolerance(tolerance, path)
         if isinstance(a, np.ndarray) and isinstance(b, np.ndarray) and a.dtype.kind in "fiu" and b.dtype.kind in "fiu":
             x, y = a.astype(float), b.astype(float)
-            bad = ~((x == y) | (np.isnan(x) & np.isnan(y)) | (np.abs(x - y) <= tol))
+            with np.errstate(invalid="ignore"):  # inf - inf: equal infinities already matched
+                bad = ~((x == y) | (np.isnan(x) & np.isnan(y)) | (np.abs(x - y) <= tol))
             if bad.any():
                 i = int(np.argmax(bad))
                 return (f"{path}[{i}]", a[i].item(), b[i].item())

@@ -4,6 +4,7 @@
     v.reached, v.time_s, v.path_length_m, v.min_clearance_m, v.contacts   # contacts: [(t, what)]
     assert_reached("run.mcap", within_s=30)       # AssertionError: "not reached: 2.31 m from the goal ..."
     assert_no_contact("run.mcap")                 # AssertionError: "contact with obstacle 3 at t = 12.40 s ..."
+    assert_no_contact(v)                          # each assert_* takes a Verdict too: the log is judged once
 
 Only the simulator's ground truth counts (wolfnav.bench.judge, which the navigation benchmark uses):
 odom for the pose, sim/status and the sim's rosout lines for contacts, sim/obstacles for clearance;
@@ -74,9 +75,13 @@ def verdict(source, scenario=None) -> Verdict:
                    distance_to_goal_m=v["distance_to_goal_m"], sim_end_s=v["sim_end_s"], details=v)
 
 
+def _verdict(source, scenario) -> Verdict:
+    return source if isinstance(source, Verdict) else verdict(source, scenario)
+
+
 def assert_reached(source, within_s: float | None = None, scenario=None) -> Verdict:
     """The robot reached the goal (within `within_s` sim seconds of starting to move, if given)."""
-    v = verdict(source, scenario)
+    v = _verdict(source, scenario)
     assert v.reached, v.describe()
     if within_s is not None:
         assert v.time_s is not None and v.time_s <= within_s, f"{v.describe()}: later than within_s={within_s:g}"
@@ -85,7 +90,7 @@ def assert_reached(source, within_s: float | None = None, scenario=None) -> Verd
 
 def assert_no_contact(source, scenario=None) -> Verdict:
     """The sim reported no contact of the robot with anything."""
-    v = verdict(source, scenario)
+    v = _verdict(source, scenario)
     if v.contacts:
         others = "" if len(v.contacts) == 1 else f" (and {len(v.contacts) - 1} more, at t = " + \
             ", ".join(f"{t:.2f}" for t, _ in v.contacts[1:6]) + " s)"
@@ -95,7 +100,7 @@ def assert_no_contact(source, scenario=None) -> Verdict:
 
 def assert_clearance(source, at_least_m: float, scenario=None) -> Verdict:
     """The robot's edge stayed at least `at_least_m` from every obstacle."""
-    v = verdict(source, scenario)
+    v = _verdict(source, scenario)
     assert v.min_clearance_m is not None and v.min_clearance_m >= at_least_m, \
         f"least clearance {v.min_clearance_m} m, under at_least_m={at_least_m:g}: {v.describe()}"
     return v
@@ -103,7 +108,7 @@ def assert_clearance(source, at_least_m: float, scenario=None) -> Verdict:
 
 def assert_path_length(source, at_most_m: float, scenario=None) -> Verdict:
     """The path driven (to the goal, or all of it) was at most `at_most_m` long."""
-    v = verdict(source, scenario)
+    v = _verdict(source, scenario)
     assert v.path_length_m is not None and v.path_length_m <= at_most_m, \
         f"path {v.path_length_m} m, over at_most_m={at_most_m:g}: {v.describe()}"
     return v
