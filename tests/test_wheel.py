@@ -1,8 +1,12 @@
 """The built wheel installs one top-level name, `wolfnav`, and survives an unrelated wheel that ships
 `services/` being installed over it and uninstalled again (issue 17: with top-level services/,
-sim2d/ and schemas/ that toy wheel overwrote and then deleted wolfnav's own files)."""
+sim2d/ and schemas/ that toy wheel overwrote and then deleted wolfnav's own files). Installed by
+pip into a fresh venv, it passes the user examples (`pytest examples/`: the testing kit and its
+pytest plugin as a user gets them, not this checkout)."""
 import json
 import os
+import shutil
+import site as site_module
 import subprocess
 import sys
 import textwrap
@@ -78,3 +82,27 @@ def test_wolfnav_runs_after_a_wheel_with_services_came_and_went(wolfnav_wheel, t
     assert run.returncode == 0, run.stderr[-2000:]
     summary = json.loads(run.stdout.strip().splitlines()[-1])
     assert summary["reached"] is True
+
+
+def test_the_examples_pass_with_the_wheel_pip_installed_in_a_fresh_venv(wolfnav_wheel, tmp_path):
+    venv = tmp_path / "venv"
+    subprocess.run([sys.executable, "-m", "venv", "--without-pip", str(venv)], check=True, timeout=120)
+    py = venv / "bin" / "python"
+    purelib = subprocess.run([py, "-c", "import sysconfig; print(sysconfig.get_paths()['purelib'])"],
+                             check=True, capture_output=True, text=True).stdout.strip()
+    # wolfnav alone goes into the venv, by pip; its dependencies (and pytest) come from this
+    # environment's site-packages, added behind the venv's own (a .pth there adds the path but
+    # runs none of that folder's .pth files: this checkout's editable install stays out).
+    deps = [p for p in site_module.getsitepackages() if Path(p).is_dir()]
+    Path(purelib, "test-deps.pth").write_text("\n".join(deps) + "\n")
+    subprocess.run([sys.executable, "-m", "pip", "--python", str(py), "install", "-q", "--no-deps", "--no-index",
+                    str(wolfnav_wheel)], check=True, capture_output=True, timeout=300)
+    examples = shutil.copytree(REPO / "examples", tmp_path / "examples")
+    env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "VIRTUAL_ENV")}
+    where = subprocess.run([py, "-c", "import wolfnav.testing; print(wolfnav.testing.__file__)"], env=env, cwd=tmp_path,
+                           capture_output=True, text=True, check=True).stdout
+    assert where.startswith(purelib), where
+    run = subprocess.run([py, "-m", "pytest", "-q", "-p", "no:cacheprovider", str(examples)], env=env, cwd=tmp_path,
+                         capture_output=True, text=True, timeout=300, start_new_session=True)
+    assert run.returncode == 0, run.stdout[-4000:] + run.stderr[-2000:]
+    assert "3 passed" in run.stdout, run.stdout[-2000:]

@@ -1,6 +1,7 @@
 """Replay regression on a recording: its odom, scan, plan and goal_pose through the controller's
-handler, the cmd_vel that come out compared with the recorded ones (data/paper-s1.mcap, a copy
-of the project's tests/data/paper-s1.mcap: a lockstep run of packaged paper-s1)."""
+handler, the cmd_vel that come out compared with the recorded ones. data/paper-s1-4s.mcap: the
+first 4 s of sim time of a run of packaged paper-s1, made as the project's tests/data recording is
+(`python tests/data/make_recording.py --max-s 4 --out ...` in wolfnav's repository)."""
 from dataclasses import replace
 from pathlib import Path
 
@@ -12,7 +13,7 @@ from wolfnav.logs.reader import read_log
 from wolfnav.testing import assert_replay
 from wolfnav.world.scenario import load_scenario
 
-LOG = read_log(Path(__file__).parent / "data" / "paper-s1.mcap")
+LOG = read_log(Path(__file__).parent / "data" / "paper-s1-4s.mcap")
 INPUTS = ("odom", "scan", "plan", "goal_pose")
 
 
@@ -27,7 +28,7 @@ def handler(**changes) -> ControllerHandler:
 def test_the_recorded_commands_come_out_again():
     result = assert_replay(LOG, handler().handle, inputs=INPUTS, outputs=("cmd_vel",),
                            tolerance={"twist": 1e-9})  # m/s, rad/s
-    assert result.compared["cmd_vel"] > 100
+    assert result.compared["cmd_vel"] == 41  # scans at t = 0, 0.1, ..., 4.0 s
 
 
 def test_a_changed_controller_is_caught_at_its_first_different_command():
