@@ -117,12 +117,6 @@ class Log:
         Twist carries none)."""
         return _decoded(self.messages)
 
-    def rejected(self) -> Counter[str]:
-        """Per key, the typed messages that `decoded` leaves out (the bus would have dropped them)."""
-        typed = Counter(m.key for m in self.messages if m.type)
-        typed.subtract(m.key for m, _ in self.iter_decoded())
-        return +typed
-
 
 def _decoded(messages: Iterable[Message]) -> Iterator[tuple[Message, Any]]:
     """Log.iter_decoded over these messages."""

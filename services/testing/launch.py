@@ -23,7 +23,6 @@ from __future__ import annotations
 
 import argparse
 import atexit
-import math
 import queue
 import shutil
 import tempfile
