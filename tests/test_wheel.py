@@ -1,9 +1,8 @@
 """The built wheel installs one top-level name, `wolfnav`, and survives an unrelated wheel that ships
 `services/` being installed over it and uninstalled again (issue 17: with top-level services/,
-sim2d/ and schemas/ that toy wheel overwrote and then deleted wolfnav's own files). Installed by
-pip into a fresh venv, it passes the user examples (`pytest examples/`: the testing kit and its
-pytest plugin as a user gets them, not this checkout)."""
-import json
+sim2d/ and schemas/ that toy wheel overwrote and then deleted wolfnav's own files). Both go in by
+pip, into a fresh venv, where wolfnav then passes the user examples (`pytest examples/`: the
+testing kit and its pytest plugin as a user gets them, not this checkout)."""
 import os
 import shutil
 import site as site_module
@@ -26,14 +25,6 @@ def _wheel(src: Path, out: Path) -> Path:
     return next(out.glob("*.whl"))
 
 
-def _install(wheel: Path, target: Path) -> list[str]:
-    """Unpack a wheel as pip does into `target`; the files it added (its RECORD)."""
-    with zipfile.ZipFile(wheel) as z:
-        z.extractall(target)
-        record = next(n for n in z.namelist() if n.endswith(".dist-info/RECORD"))
-        return [line.split(",")[0] for line in z.read(record).decode().splitlines() if line]
-
-
 @pytest.fixture(scope="module")
 def wolfnav_wheel(tmp_path_factory) -> Path:
     return _wheel(REPO, tmp_path_factory.mktemp("wheel"))
@@ -49,7 +40,10 @@ def test_the_wheel_has_one_top_level_package(wolfnav_wheel):
     assert any(n.startswith("wolfnav/schemas/msg/") and n.endswith(".msg") for n in names)
 
 
-def test_wolfnav_runs_after_a_wheel_with_services_came_and_went(wolfnav_wheel, tmp_path):
+def test_wolfnav_and_its_examples_run_after_a_wheel_with_services_came_and_went(wolfnav_wheel, tmp_path):
+    """pip installs the wheel into a fresh venv, then a toy wheel shipping top-level services/ and
+    uninstalls that again; the installed wolfnav then passes `pytest examples/` (from a copy of the
+    folder): a lockstep run of the default graph with the user's own controller, and replays."""
     toy = tmp_path / "toy"
     (toy / "services").mkdir(parents=True)
     (toy / "services" / "__init__.py").write_text("")
@@ -65,26 +59,6 @@ def test_wolfnav_runs_after_a_wheel_with_services_came_and_went(wolfnav_wheel, t
         packages = ["services"]
     """))
     toy_wheel = _wheel(toy, tmp_path / "toywheel")
-    site = tmp_path / "site"
-    _install(wolfnav_wheel, site)
-    toy_files = _install(toy_wheel, site)
-    for name in toy_files:  # what `pip uninstall toy-services` removes
-        (site / name).unlink(missing_ok=True)
-    # The installed copy, not this checkout: the target dir comes first on the path, and the run's
-    # services inherit PYTHONPATH; dependencies come from the test's own environment.
-    env = dict(os.environ, PYTHONPATH=str(site))
-    where = subprocess.run([sys.executable, "-c", "import wolfnav; print(wolfnav.__file__)"], env=env,
-                           cwd=tmp_path, capture_output=True, text=True, check=True).stdout
-    assert where.startswith(str(site))
-    run = subprocess.run([sys.executable, "-m", "wolfnav", "run", "paper-s1", "--rate", "0", "--no-record",
-                          "--json"], env=env, cwd=tmp_path, capture_output=True, text=True, timeout=240,
-                         start_new_session=True)
-    assert run.returncode == 0, run.stderr[-2000:]
-    summary = json.loads(run.stdout.strip().splitlines()[-1])
-    assert summary["reached"] is True
-
-
-def test_the_examples_pass_with_the_wheel_pip_installed_in_a_fresh_venv(wolfnav_wheel, tmp_path):
     venv = tmp_path / "venv"
     subprocess.run([sys.executable, "-m", "venv", "--without-pip", str(venv)], check=True, timeout=120)
     py = venv / "bin" / "python"
@@ -95,8 +69,14 @@ def test_the_examples_pass_with_the_wheel_pip_installed_in_a_fresh_venv(wolfnav_
     # runs none of that folder's .pth files: this checkout's editable install stays out).
     deps = [p for p in site_module.getsitepackages() if Path(p).is_dir()]
     Path(purelib, "test-deps.pth").write_text("\n".join(deps) + "\n")
-    subprocess.run([sys.executable, "-m", "pip", "--python", str(py), "install", "-q", "--no-deps", "--no-index",
-                    str(wolfnav_wheel)], check=True, capture_output=True, timeout=300)
+
+    def pip(*args: str) -> None:
+        subprocess.run([sys.executable, "-m", "pip", "--python", str(py), *args], check=True, capture_output=True,
+                       timeout=300)
+
+    pip("install", "-q", "--no-deps", "--no-index", str(wolfnav_wheel))
+    pip("install", "-q", "--no-deps", "--no-index", str(toy_wheel))
+    pip("uninstall", "-q", "-y", "toy-services")
     examples = shutil.copytree(REPO / "examples", tmp_path / "examples")
     env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "VIRTUAL_ENV")}
     where = subprocess.run([py, "-c", "import wolfnav.testing; print(wolfnav.testing.__file__)"], env=env, cwd=tmp_path,

@@ -9,7 +9,7 @@ HERE = Path(__file__).parent
 
 
 def test_my_controller_reaches_the_goal(wolfnav_launch):
-    run = wolfnav_launch(str(HERE / "open-room.toml"), rate=0,
+    run = wolfnav_launch(str(HERE / "open-room.toml"), rate=0, subscribe=["cmd_vel"],
                          nodes={"controller": [sys.executable, str(HERE / "my_controller.py")]})
     cmd = run.bus.wait_for("cmd_vel", lambda c: c.twist.linear.x > 0.1, timeout_s=60)  # it drives
     assert abs(cmd.twist.angular.z) <= 1.0

@@ -65,9 +65,12 @@ class Launch:
     def __init__(self, scenario: str = "paper-s1", *, graph: str | None = None, rate: float = 0.0,
                  nodes: dict[str, Sequence[str] | UserNode | None] | None = None, record: bool = True,
                  workdir: str | Path | None = None, timeout_s: float = 120.0, seed: int = 0,
-                 run_options: Sequence[str] = (), startup_timeout_s: float = launcher.STARTUP_TIMEOUT_S):
+                 run_options: Sequence[str] = (), subscribe: Sequence[str] = (),
+                 startup_timeout_s: float = launcher.STARTUP_TIMEOUT_S):
         """run_options: more `wolfnav run` options (`--controller dwa`, `--viz`, ...), parsed by the
-        launcher's own parser. timeout_s: sim seconds, as `--timeout`."""
+        launcher's own parser. timeout_s: sim seconds, as `--timeout`. subscribe: keys that `bus`
+        keeps from before the first node starts (a lockstep run may be over before the test's
+        next line)."""
         p = argparse.ArgumentParser(prog="wolfnav.testing.Launch")
         launcher.add_arguments(p)
         self.args = p.parse_args([scenario, "--rate", f"{rate:g}", "--timeout", f"{timeout_s:g}", "--seed", str(seed),
@@ -75,6 +78,7 @@ class Launch:
         self.graph_ref = graph
         self.overrides = dict(nodes or {})
         self.startup_timeout_s = startup_timeout_s
+        self.subscribe = tuple(subscribe)
         self._own_dir = workdir is None
         self.workdir = Path(workdir) if workdir is not None else None
         self.endpoint = ""
@@ -120,6 +124,7 @@ class Launch:
             goal_pubs = [r.bus.publisher("goal_pose") for r in self.robots]
             self.bus = BusClient(node=self.robots[0].bus)
             self.bus._pubs["goal_pose"] = goal_pubs[0]  # a test's new goal replaces the run's, on one cache
+            self.bus.subscribe(*self.subscribe)
             self.services = launcher.make_services(nodes, self.workdir / "services", launcher.service_env(self.endpoint, ""))
             missing = launcher.start_graph(
                 self.services, self.buses, lambda: launcher.publish_goals(self.robots, goal_pubs),
