@@ -14,6 +14,11 @@ the newest is kept, an older one could only be answered too late):
   up to NEW_PLAN_WAIT_S for a later one (below the sim's tick timeout, so the tick is answered).
 A scan is dropped (counted in node.dropped["scan#superseded"]) when a newer one is already queued:
 a controller that fell behind (stopped, starved of CPU) answers the newest scan only.
+
+cmd_vel goes out as the bus's --cmd-vel-type says: the handler's TwistStamped, or its plain Twist.
+A Twist has no stamp, so a lockstep sim takes any Twist as the answer to its open tick; the node
+therefore sends one Twist per scan stamp (the handler answers a republished t = 0 scan again, which
+as a Twist would close the sim's next tick with the last one's command).
 """
 from __future__ import annotations
 
@@ -25,10 +30,12 @@ from dataclasses import replace
 from wolfnav import topics
 from wolfnav.bus.node import Event, Node
 from wolfnav.bus.service import add_service_arguments, run_service
-from wolfnav.controller.config import ControllerConfig
+from wolfnav.controller.config import PARAMS_SKIP, ControllerConfig
 from wolfnav.controller.core import CONTROLLERS, make_controller
 from wolfnav.controller.handler import ControllerHandler
 from wolfnav.errors import InputError
+from wolfnav.params import add_params_argument, load_section, params_path
+from wolfnav.world.scenario import robot_description
 
 SERVICE = "controller"
 ODOM_WAIT_S = 0.05  # wall time a scan waits for the odom of its stamp
@@ -67,29 +74,38 @@ def variant_flags(args: argparse.Namespace) -> list[str]:
 def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--controller", choices=CONTROLLERS, default="idwa", help="default idwa")
     p.add_argument("--scenario", metavar="SCENARIO",
-                   help="take robot radius, limits and goal tolerance from this scenario")
+                   help="take robot radius, limits and goal tolerance from this scenario (a parameters "
+                        "file's robot section goes over it)")
     p.add_argument("--robot-radius", type=float, metavar="R", help="robot radius in m (default 0.2)")
     p.add_argument("--goal-tolerance", type=float, metavar="T", help="goal tolerance in m (default 0.25)")
     add_variant_arguments(p)
     p.add_argument("--lockstep", action="store_true",
                    help="lockstep runs (wolfnav run --rate 0): hold a step's cmd_vel until the planner "
                         f"answers its replan request (at most {REPLAN_WAIT_S:g} s)")
+    add_params_argument(p)
     add_service_arguments(p)
 
 
 def make_config(args: argparse.Namespace) -> ControllerConfig:
-    """The ControllerConfig the options describe; InputError naming the option on a bad value."""
-    cfg = ControllerConfig(adaptive_speed=not args.no_adaptive_speed, path_offset=not args.no_path_offset,
-                           predict_motion=getattr(args, "predict_motion", None))
+    """The ControllerConfig of the defaults, the scenario's robot, the parameters file (`robot` and
+    `controller`) and the options, each over the one before; InputError naming the option or field."""
+    if args.scenario and (args.robot_radius is not None or args.goal_tolerance is not None):
+        raise InputError("give either --scenario or --robot-radius/--goal-tolerance, not both", field="--scenario")
+    path = params_path(args)
+    scenario = None
     if args.scenario:
-        if args.robot_radius is not None or args.goal_tolerance is not None:
-            raise InputError("give either --scenario or --robot-radius/--goal-tolerance, not both",
-                             field="--scenario")
         from wolfnav.world.scenario import load_scenario  # raises InputError naming the file and field
 
-        robot = load_scenario(args.scenario).robot
-        return replace(cfg, robot_radius_m=robot.radius_m, goal_tolerance_m=robot.goal_tolerance_m,
-                       limits=robot.limits)
+        scenario = load_scenario(args.scenario)
+    robot = robot_description(path, scenario)
+    cfg = load_section(path, SERVICE, ControllerConfig(), PARAMS_SKIP)
+    cfg = replace(cfg, robot_radius_m=robot.radius_m, goal_tolerance_m=robot.goal_tolerance_m, limits=robot.limits)
+    if args.no_adaptive_speed:
+        cfg = replace(cfg, adaptive_speed=False)
+    if args.no_path_offset:
+        cfg = replace(cfg, path_offset=False)
+    if getattr(args, "predict_motion", None) is not None:
+        cfg = replace(cfg, predict_motion=args.predict_motion)
     for flag, name, value in (("--robot-radius", "robot_radius_m", args.robot_radius),
                               ("--goal-tolerance", "goal_tolerance_m", args.goal_tolerance)):
         if value is None:
@@ -107,9 +123,17 @@ def serve(node: Node, handler: ControllerHandler, odom_wait_s: float | None = No
     pubs = {key: node.publisher(key) for key in topics.publishes(SERVICE)}
     for key in topics.subscribes(SERVICE):
         node.subscribe(key)
+    node.declare_alive()  # listening now: a lockstep sim holding for the controller may go on
+    plain = pubs["cmd_vel"].typename == topics.TWIST
+    last_twist_ns = [None]  # stamp of the last scan answered with a Twist
 
     def publish(msgs) -> None:
         for key, msg in msgs:
+            if key == "cmd_vel" and plain:
+                ns = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
+                if ns == last_twist_ns[0]:
+                    continue
+                last_twist_ns[0], msg = ns, msg.twist
             pubs[key].put(msg)
 
     later: deque[Event] = deque(maxlen=LATER_SCANS)  # scans that arrived while an earlier one waited
@@ -157,4 +181,4 @@ def _wait(node: Node, handler: ControllerHandler, done, later: deque, wait_s: fl
 
 def main(args: argparse.Namespace) -> int:
     handler = ControllerHandler(make_controller(args.controller, make_config(args)), lockstep=args.lockstep)
-    return run_service(SERVICE, args, lambda node: serve(node, handler))
+    return run_service(SERVICE, args, lambda node: serve(node, handler), token=False)

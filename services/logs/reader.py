@@ -41,9 +41,8 @@ from mcap.stream_reader import StreamReader, breakup_chunk
 from wolfnav.schemas import codec, validate
 from wolfnav.schemas import messages as msgs
 from wolfnav.errors import InputError
+from wolfnav import topics
 from wolfnav.recorder.writer import COUNTS_NAME, META_NAME, header_stamp_ns, key_of, sidecar_path
-
-TWIST = "geometry_msgs/msg/Twist"
 
 MAGIC = b"\x89MCAP0\r\n"
 
@@ -100,7 +99,7 @@ class Log:
         (see iter_decoded); payloads set aside are left out."""
         # Only this key is decoded (and clock and odom, for a Twist's stamp): a caller asking for
         # several keys in turn (report, the bench judge) decodes each message once, not once per key.
-        twist = any(m.key == key and m.type == TWIST for m in self.messages)
+        twist = any(m.key == key and m.type == topics.TWIST for m in self.messages)
         subset = [m for m in self.messages if m.key == key or (twist and m.key in ("clock", "odom"))]
         return [(m, msg) for m, msg in _decoded(subset) if m.key == key]
 
@@ -130,8 +129,8 @@ def _decoded(messages: Iterable[Message]) -> Iterator[tuple[Message, Any]]:
             continue
         if m.key in ("clock", "odom") and m.stamp_ns is not None:
             sim_ns = m.stamp_ns
-        if m.type == TWIST:
-            msg = msgs.TwistStamped(header=msgs.header(sim_ns * 1e-9, "base_link"), twist=msg)
+        if m.type == topics.TWIST:
+            msg = msgs.stamped_twist(msg, sim_ns)
         yield m, msg
 
 

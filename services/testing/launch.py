@@ -33,7 +33,6 @@ from typing import Sequence
 
 from wolfnav.launcher import cli as launcher
 from wolfnav.launcher.graph import NodeSpec, load_graph, resolve_graph
-from wolfnav.launcher.monitor import RunMonitor
 from wolfnav.netutil import free_port
 
 _LIVE: set["Launch"] = set()  # started and not yet stopped, for the atexit hook
@@ -93,10 +92,11 @@ class Launch:
     # --- life cycle -----------------------------------------------------------------------------
     def start(self) -> "Launch":
         from wolfnav.testing.client import BusClient
-        from wolfnav.world.scenario import load_scenario, resolve
+        from wolfnav.world.scenario import load_scenario, resolve, robot_description
 
         args = self.args
         launcher.validate_args(args)
+        cmd_vel_type = launcher.cmd_vel_type_of(args)
         graph = load_graph(resolve_graph(self.graph_ref))
         scenario = load_scenario(args.scenario)
         scenario_ref = str(resolve(args.scenario))
@@ -105,7 +105,9 @@ class Launch:
         self.workdir.mkdir(parents=True, exist_ok=True)
         self.log_path = None if args.no_record else self.workdir / f"{scenario.name}.mcap"
         viz_file = self.workdir / f"{scenario.name}.rrd" if args.viz else None
-        variables = launcher.graph_variables(args, scenario, scenario_ref, self.log_path, viz_file)
+        params_file = launcher.run_params(args, scenario_ref, self.workdir / "services")
+        robot = robot_description(params_file, scenario)
+        variables = launcher.graph_variables(args, scenario, scenario_ref, self.log_path, viz_file, robot)
         robot_specs, nodes = graph.instantiate(variables)
         nodes = _apply(nodes, self.overrides, variables, robot_specs[0].namespace, graph.source)
 
@@ -115,9 +117,8 @@ class Launch:
             self._open_router(robot_specs, nodes)
             for r in robot_specs:
                 sc = scenario if r.scenario == scenario_ref else load_scenario(r.scenario)
-                mo = RunMonitor(goal=sc.robot.goal, goal_tolerance_m=sc.robot.goal_tolerance_m,
-                                timeout_s=args.timeout, stop_on_collision=not args.continue_on_collision)
-                self.robots.append(launcher.RefereedRobot(r, sc, mo, self.buses[r.namespace]))
+                self.robots.append(launcher.RefereedRobot(r, sc, launcher.referee(args, params_file, sc),
+                                                          self.buses[r.namespace]))
             for i, r in enumerate(self.robots):
                 for key in ("sim/status", "odom", "planner/status", "controller/status"):
                     r.bus.subscribe(key, lambda ev, i=i: self._events.put_nowait((i, ev)))
@@ -125,7 +126,7 @@ class Launch:
             self.bus = BusClient(node=self.robots[0].bus)
             self.bus._pubs["goal_pose"] = goal_pubs[0]  # a test's new goal replaces the run's, on one cache
             self.bus.subscribe(*self.subscribe)
-            self.services = launcher.make_services(nodes, self.workdir / "services", launcher.service_env(self.endpoint, ""))
+            self.services = launcher.make_services(nodes, self.workdir / "services", launcher.service_env(self.endpoint, "", cmd_vel_type, params_file))
             missing = launcher.start_graph(
                 self.services, self.buses, lambda: launcher.publish_goals(self.robots, goal_pubs),
                 self.startup_timeout_s,

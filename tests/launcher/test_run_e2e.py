@@ -1,5 +1,6 @@
 """End to end: `wolfnav run` spawning every service as a real process, headless, lockstep unless said."""
 import json
+import math
 import os
 import signal
 import subprocess
@@ -13,14 +14,14 @@ from mcap.reader import make_reader
 
 from wolfnav.schemas import codec
 from wolfnav.schemas.messages import to_sec
-from wolfnav.world.scenario import list_scenarios
+from wolfnav.world.scenario import list_scenarios, load_scenario
 from wolfnav import topics
 from tests.procs import REPO, wolfnav_cmd
 
 pytestmark = pytest.mark.process
 
 EXPECTED_TOPICS = {"/clock", "/odom", "/scan", "/cmd_vel", "/map", "/goal_pose", "/plan", "/local_plan",
-                   "/sim/obstacles", "/sim/status", "/planner/status", "/controller/status"}
+                   "/sim/obstacles", "/sim/status", "/planner/status", "/controller/status", "/tf", "/tf_static"}
 
 
 def run(*args, tmp_path: Path, name="run", wait=True, timeout=300):
@@ -84,7 +85,11 @@ class SimClock:
 
 @pytest.mark.parametrize("scenario", [name for name, _ in list_scenarios()])
 def test_every_packaged_scenario_reaches_the_goal_without_collision(scenario, tmp_path):
-    code, out, err, log = run(scenario, "--rate", "0", tmp_path=tmp_path)
+    extra = []
+    if scenario == "paper-s1":  # this one's run also takes a parameters file (docs/interfaces.md §8)
+        (tmp_path / "params.yaml").write_text("planner:\n  ros__parameters:\n    iterations: 80\n")
+        extra = ["--params", str(tmp_path / "params.yaml")]
+    code, out, err, log = run(scenario, "--rate", "0", *extra, tmp_path=tmp_path)
     s = summary(out)
     assert code == 0 and s["reached"], (s, err[-2000:])
     assert s["collisions"] == 0
@@ -96,6 +101,10 @@ def test_every_packaged_scenario_reaches_the_goal_without_collision(scenario, tm
         meta = {m.name: m.metadata for m in make_reader(f).iter_metadata()}
     counts = [v for k, v in meta.items() if "count" in k]
     assert counts, f"no counts metadata in {list(meta)}"
+    # the resolved parameters: every section, the file's value where it gave one
+    resolved = meta["wolfnav"]["params"]
+    assert "controller:\n  ros__parameters:\n" in resolved and "radius_m: " in resolved
+    assert ("iterations: 80  #" if extra else "iterations: 100  #") in resolved
 
 
 def _odom_sequence(log):
@@ -151,6 +160,7 @@ def kill_mid_run(tmp_path, service, at_s, rate, scenario="paper-s1"):
     s = summary(out)
     assert proc.returncode == 0 and s["reached"] and s["collisions"] == 0, (s, err[-2000:])
     assert s["restarts"] == {service: 1}
+    clock.summary = s
     return clock, log
 
 
@@ -179,6 +189,24 @@ def test_recorder_killed_the_log_is_recoverable(tmp_path):
     assert "recover" in r.stderr.lower()
     rep = json.loads(r.stdout.strip().splitlines()[-1])
     assert rep["path_length_m"] > 0 and rep["recovered"]
+
+
+def test_lockstep_holds_time_while_the_recorder_restarts_so_the_log_ends_at_the_goal(tmp_path):
+    # Before the hold, a lockstep run finished before the restarted recorder subscribed: its part
+    # held one latched goal_pose and no odom, and the recording said nothing of how the run ended.
+    from wolfnav.bench import chaos_logs
+    clock, log = kill_mid_run(tmp_path, "recorder", 3.0, "0")
+    parts = chaos_logs.recording_parts(log)
+    assert len(parts) == 2, parts
+    odom = [codec.decode("nav_msgs/msg/Odometry", d) for t, _, d in read_log(parts[1]) if t == "/odom"]
+    stamps = [to_sec(o.header.stamp) for o in odom]
+    assert stamps and stamps[0] <= 3.5, f"the second part starts at t = {stamps[:1]} s, not where the first stopped"
+    robot = load_scenario("paper-s1").robot
+    end = odom[-1].pose.pose.position
+    assert math.hypot(end.x - robot.goal[0], end.y - robot.goal[1]) <= robot.goal_tolerance_m
+    assert stamps[-1] >= clock.summary["time_s"] - 0.1, (stamps[-1], clock.summary)
+    sim_log = (tmp_path / "run.services" / "sim.log").read_text()
+    assert "time goes on at t =" in sim_log, sim_log[-2000:]
 
 
 def test_garbage_on_every_key_during_a_run(tmp_path):
