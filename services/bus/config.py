@@ -11,6 +11,8 @@ Environment (each optional; lists are comma-separated):
     WOLFNAV_NAMESPACE     key prefix, e.g. robot1
     WOLFNAV_ZENOH_CONFIG  a zenoh JSON5 config file (TLS, access control, ...)
     WOLFNAV_MODE          peer | client | router
+    WOLFNAV_ROS_DISCOVERY bridge | rmw_zenoh | off (how ROS 2 sees the services; wolfnav.bus.discovery)
+    ROS_DOMAIN_ID         the ROS 2 domain of rmw_zenoh's keys (default 0), as ROS 2 reads it
     WOLFNAV_CMD_VEL_TYPE  twist_stamped | twist: the type cmd_vel carries (see below)
 
 `--cmd-vel-type` is a bus option because it says what the bus carries, as Nav2's
@@ -27,6 +29,7 @@ from dataclasses import dataclass, field
 
 import zenoh
 
+from wolfnav.bus.rosgraph import DEFAULT_MODE as DEFAULT_ROS_DISCOVERY, MODES as ROS_DISCOVERY_MODES
 from wolfnav.errors import InputError
 from wolfnav.topics import CMD_VEL_TYPES
 
@@ -41,6 +44,8 @@ class BusOptions:
     namespace: str = ""
     zenoh_config: str = ""
     mode: str = ""
+    ros_discovery: str = DEFAULT_ROS_DISCOVERY
+    ros_domain_id: int = 0
     cmd_vel_type: str = "twist_stamped"  # a CMD_VEL_TYPES word
 
     @classmethod
@@ -63,6 +68,8 @@ class BusOptions:
             namespace=pick("namespace", "WOLFNAV_NAMESPACE").strip("/"),
             zenoh_config=pick("zenoh_config", "WOLFNAV_ZENOH_CONFIG"),
             mode=pick("mode", "WOLFNAV_MODE"),
+            ros_discovery=pick("ros_discovery", "WOLFNAV_ROS_DISCOVERY") or DEFAULT_ROS_DISCOVERY,
+            ros_domain_id=_domain_id(env.get("ROS_DOMAIN_ID", "")),
             cmd_vel_type=pick("cmd_vel_type", "WOLFNAV_CMD_VEL_TYPE") or "twist_stamped",
         )
         opts.validate()
@@ -77,6 +84,9 @@ class BusOptions:
                                  field="--connect/--listen")
         if self.namespace and any(c in self.namespace for c in "*$?#"):
             raise InputError(f"namespace {self.namespace!r} may not contain * $ ? #", field="--namespace")
+        if self.ros_discovery not in ROS_DISCOVERY_MODES:
+            raise InputError(f"must be one of {', '.join(ROS_DISCOVERY_MODES)}, not {self.ros_discovery!r}",
+                             field="--ros-discovery")
         if self.cmd_vel_type not in CMD_VEL_TYPES:
             raise InputError(f"must be {' or '.join(CMD_VEL_TYPES)}, not {self.cmd_vel_type!r}",
                              field="--cmd-vel-type")
@@ -96,6 +106,8 @@ class BusOptions:
             env["WOLFNAV_ZENOH_CONFIG"] = self.zenoh_config
         if self.mode:
             env["WOLFNAV_MODE"] = self.mode
+        if self.ros_discovery != DEFAULT_ROS_DISCOVERY:
+            env["WOLFNAV_ROS_DISCOVERY"] = self.ros_discovery
         if self.cmd_vel_type != "twist_stamped":
             env["WOLFNAV_CMD_VEL_TYPE"] = self.cmd_vel_type
         return env
@@ -132,6 +144,21 @@ class BusOptions:
         return conf
 
 
+def _domain_id(text: str) -> int:
+    if not text.strip():
+        return 0
+    if not text.strip().isdigit():
+        raise InputError(f"must be a non-negative integer, not {text!r}", field="ROS_DOMAIN_ID")
+    return int(text)
+
+
+def add_ros_discovery_argument(p) -> None:
+    p.add_argument("--ros-discovery", choices=list(ROS_DISCOVERY_MODES), metavar="|".join(ROS_DISCOVERY_MODES),
+                   help="how ROS 2 sees the services: bridge (tokens for zenoh-bridge-ros2dds), rmw_zenoh "
+                        "(rmw_zenoh_cpp's keys, tokens and attachments, no bridge) or off; "
+                        "default $WOLFNAV_ROS_DISCOVERY, else bridge")
+
+
 def add_bus_arguments(p: argparse.ArgumentParser) -> None:
     g = p.add_argument_group("bus (defaults from WOLFNAV_* variables, then loopback only)")
     g.add_argument("--connect", action="append", metavar="ENDPOINT",
@@ -141,6 +168,7 @@ def add_bus_arguments(p: argparse.ArgumentParser) -> None:
     g.add_argument("--namespace", metavar="NS", help="key prefix, e.g. robot1 (keys become robot1/cmd_vel)")
     g.add_argument("--zenoh-config", metavar="FILE", help="a zenoh JSON5 config (TLS, access control, ...)")
     g.add_argument("--mode", choices=["peer", "client", "router"], help="zenoh session mode (default peer)")
+    add_ros_discovery_argument(g)
     g.add_argument("--cmd-vel-type", choices=list(CMD_VEL_TYPES), metavar="TYPE",
                    help="what cmd_vel carries: twist_stamped (geometry_msgs/TwistStamped, default, as Nav2 "
                         "on Jazzy) or twist (a plain geometry_msgs/Twist, as many bases and Humble)")

@@ -15,6 +15,9 @@ def add_variant_arguments(p: argparse.ArgumentParser) -> None:
                    help="no moving-obstacle prediction (the paper's IDWA; the default for dwa)")
     g.add_argument("--predict-motion", dest="predict_motion", action="store_true",
                    help="predict lidar-tracked moving obstacles (ours; the default for idwa)")
+    p.add_argument("--braking-admissibility", action="store_true",
+                   help="ours, an addition: a pair only if the robot can halt at its braking limit before every "
+                        "static point and outside every tracked mover's swept area; else brake (never go on through)")
 
 
 def variant_flags(args: argparse.Namespace) -> list[str]:
@@ -26,4 +29,6 @@ def variant_flags(args: argparse.Namespace) -> list[str]:
         flags.append("--no-path-offset")
     if args.predict_motion is not None:
         flags.append("--predict-motion" if args.predict_motion else "--no-predict-motion")
+    if getattr(args, "braking_admissibility", False):
+        flags.append("--braking-admissibility")
     return flags
