@@ -29,7 +29,12 @@ class BusClient:
 
     def __init__(self, endpoint: str | None = None, *, namespace: str = "", node: Node | None = None):
         self._own = node is None
-        self.node = node or Node("test", BusOptions(connect=[endpoint] if endpoint else [], namespace=namespace),
+        # A zenoh client, not a peer: everything it sends goes through the router in the order
+        # published. Two peers open a direct link a moment after they meet, and a sample sent just
+        # after that switch can overtake one still on its way through the router (a scan before
+        # its plan: the controller answered "no plan" to a replayed scan).
+        self.node = node or Node("test", BusOptions(connect=[endpoint] if endpoint else [], namespace=namespace,
+                                                    mode="client" if endpoint else ""),
                                  strict=False, token=False)
         self._cond = threading.Condition()
         self._msgs: dict[str, list[Any]] = {}

@@ -27,6 +27,7 @@ from typing import Any, Callable, Iterable, Sequence
 
 import numpy as np
 
+from wolfnav import topics
 from wolfnav.schemas import messages as m
 
 
@@ -94,7 +95,7 @@ def replay_live(client, log, inputs: Sequence[str], outputs: Sequence[str], answ
     What the node put out on `outputs`, in order of arrival."""
     client.subscribe(*outputs)
     for key in inputs:  # plain keys are not cached: a message before the node listens is lost
-        if key == answer_to:
+        if not topics.topic(key).latched:
             client.wait_matched(key, timeout_s)
     for _, key, msg in recorded_inputs(log, inputs):
         client.publish(key, msg)
