@@ -2,7 +2,9 @@
 (KeyboardInterrupt) inside a `with Launch(...)`, in a pytest run of their own; afterwards no
 process of either launch is left, the children of a user's node (its process group) included.
 The failing test first replays a recording through its launch's live controller (replay_live),
-which must answer with the recorded commands: one launch serves both checks."""
+which must answer with the recorded commands: one launch serves both checks. The controller runs
+with --lockstep, as in the recorded run: a scan then waits for its plan, which a latched key may
+deliver after a plain one (without it, CI once saw the first scan answered with no plan yet)."""
 import json
 import os
 import subprocess
@@ -42,7 +44,7 @@ INNER = textwrap.dedent("""
 
     OUT = Path(os.environ["KIT_OUT"])
     GRAPH = OUT / "one-node.toml"
-    GRAPH.write_text('[[node]]\\nname = "controller"\\ncommand = "controller"\\nargs = ["--scenario", "${scenario}"]\\n')
+    GRAPH.write_text('[[node]]\\nname = "controller"\\ncommand = "controller"\\nargs = ["--scenario", "${scenario}", "${lockstep}"]\\n')
 
     def save(name, run):
         (OUT / name).write_text(json.dumps(list(run.pids.values())))
