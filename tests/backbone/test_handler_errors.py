@@ -40,7 +40,10 @@ class Boom:
 @pytest.mark.parametrize("service, serve", [("planner", planner_node.serve),
                                             ("controller", controller_node.serve)])
 def test_the_serve_loop_goes_on_after_a_handler_exception(bus, service, serve, caplog):
-    node = bus(service)
+    # no token until serve has subscribed (serve declares it): waiting on a token declared at
+    # construction let the test publish before the loop listened, and the latched goal_pose's
+    # history then held only the second message (seen under busy loops)
+    node = bus(service, token=False)
     handler = Boom()
     result: dict = {}
 
