@@ -22,7 +22,6 @@ from __future__ import annotations
 import argparse
 import logging
 import math
-import threading
 import time
 
 from wolfnav import topics
@@ -144,7 +143,6 @@ class _Hold:
         self.wanted = set(services)
         self.seen: set[str] = set()
         self.alive: set[str] = set()
-        self.changed = threading.Event()
         if self.wanted:
             node.watch_alive(self._on_alive)
 
@@ -155,7 +153,6 @@ class _Hold:
                 self.alive.add(service)
             else:
                 self.alive.discard(service)
-            self.changed.set()
 
     def gone(self) -> list[str]:
         return sorted(self.seen - self.alive)
