@@ -70,6 +70,9 @@ class Discovery:
         pub = None
         if latched:
             pub = zext.declare_advanced_publisher(self.session, self.data_key(key, typename),
+                                                  # block, not drop: a latched sample is sent once
+                                                  # (docs/interfaces.md §3)
+                                                  congestion_control=zenoh.CongestionControl.BLOCK,
                                                   **self._cache_options(typename))
         self.announce(rg.PUBLISHER, key, typename, latched)
         return pub

@@ -63,6 +63,15 @@ def test_no_map_gives_status_no_map_and_no_plan():
     assert out["planner/status"].status == "no_map" and not out["planner/status"].feasible
 
 
+def test_odoms_before_the_map_do_not_repeat_no_map_and_the_map_then_plans():
+    """planner/status said no_map once; odoms while the map is missing add nothing (they came
+    at 10 Hz, each with another no_map on a latched key), and the map then plans at once."""
+    h = handler()
+    assert by_key(h.handle("goal_pose", goal_msg()))["planner/status"].status == "no_map"
+    assert all(h.handle("odom", odom_msg(0.1 * k, START)) == [] for k in range(5))
+    assert "plan" in by_key(h.handle("map", map_msg()))
+
+
 def test_map_goal_pose_give_a_feasible_plan_from_the_pose_stamped_with_it():
     h = handler()
     h.handle("map", map_msg())
@@ -343,18 +352,19 @@ def test_maps_whose_size_disagrees_with_their_data_leave_the_planner_planning(ro
         test.publisher("goal_pose").put(goal_msg())
         odom.put(odom_msg(0.0, START))
         maps.put(map_msg())
-        plan = None
-        for _ in range(300):  # odom at 10 Hz, as a sim would, until the plan is in (30 s: a loaded machine)
+        # odom at 10 Hz, as a sim would, until the plan is in. A deadline, not a count of events:
+        # a loaded machine can hold the map back (the planner asks our new publisher for its
+        # cache first) while every odom is answered at once (CI once spent 300 polls in 0.2 s)
+        plan, deadline = None, time.monotonic() + 30.0
+        while plan is None and time.monotonic() < deadline:
             odom.put(odom_msg(0.0, START))
-            ev = test.next_event(timeout_s=0.1)
-            if ev is not None and ev.key == "plan":
-                plan = ev.msg
-                break
-        assert proc.poll() is None, proc.stderr.read().decode()[-2000:]
-        assert plan is not None, "no plan from the good map"
-        assert np.allclose(m.path_xy(plan)[-1], GOAL)
+            tick = time.monotonic() + 0.1
+            while plan is None and (ev := test.next_event(timeout_s=max(0.0, tick - time.monotonic()))) is not None:
+                plan = ev.msg if ev.key == "plan" else None
     finally:
         rc = stop(proc)
     err = proc.stderr.read().decode()
+    assert plan is not None, f"no plan from the good map (test node received {dict(test.received)}):\n{err[-3000:]}"
+    assert np.allclose(m.path_xy(plan)[-1], GOAL)
     assert rc == 0, err
     assert "dropped a bad payload on 'map'" in err and "but data has" in err
