@@ -165,7 +165,9 @@ class PlannerHandler:
             stamp, why = self.requests.pop(0)
             out += self._answer(stamp, why)
         if self._pending:
-            return out + self._trigger("pose now known")
+            # the pose completes the inputs only once a map is in; until then the no_map status
+            # already said what is missing (repeating it at odom rate would flood a latched key)
+            return out + (self._trigger("pose now known") if self.grid is not None else [])
         if not self.lockstep and self.plan_xy is not None and self.goal is not None and not out:
             x, y = msg.pose.pose.position.x, msg.pose.pose.position.y
             off = distance_to_polyline((x, y), self.plan_xy)
