@@ -58,7 +58,8 @@ def ask_for_stacks(proc: subprocess.Popen, wait_s: float = 1.0) -> None:
 
 def stop_process_group(proc: subprocess.Popen, timeout_s: float = 10.0) -> int:
     """SIGINT a child started with start_new_session=True; if it has not exited within timeout_s,
-    `ask_for_stacks`, then SIGKILL its group. Its exit code."""
+    `ask_for_stacks`, then SIGKILL its group. Whatever of the group outlives the child is
+    SIGKILLed too. Its exit code."""
     if proc.poll() is None:
         _send(os.killpg, proc.pid, signal.SIGINT)
         _send(os.killpg, proc.pid, signal.SIGCONT)  # a stopped (SIGSTOP) group acts on the SIGINT at once
@@ -68,4 +69,5 @@ def stop_process_group(proc: subprocess.Popen, timeout_s: float = 10.0) -> int:
             ask_for_stacks(proc)
             _send(os.killpg, proc.pid, signal.SIGKILL)
             proc.wait()
+    _send(os.killpg, proc.pid, signal.SIGKILL)  # members that outlived the leader (children ignoring SIGINT)
     return proc.returncode

@@ -63,6 +63,7 @@ class ServiceProcess:
         return list(self.argv) if self.foreign else [sys.executable, "-m", "wolfnav.cli", *self.argv]
 
     gate: int | None = None  # write end of the start gate of a service started ahead (prestart)
+    _group_open: bool = False  # its process group may still have members (see end_group)
 
     def start(self) -> None:
         """Start the process, or let a prestarted one go on (open its session)."""
@@ -94,6 +95,7 @@ class ServiceProcess:
         self.proc = subprocess.Popen(self.command_line(), env=env,
                                      stdout=out, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
                                      start_new_session=True, preexec_fn=stop_with_parent, pass_fds=pass_fds)
+        self._group_open = True
         out.close()
 
     def close_gate(self) -> None:
@@ -110,7 +112,10 @@ class ServiceProcess:
         """Exit code if the process has ended by itself, else None."""
         if self.proc is None:
             return None
-        return self.proc.poll()
+        code = self.proc.poll()
+        if code is not None:
+            self.end_group()
+        return code
 
     def schedule_restart(self, now: float) -> bool:
         """Plan the next start after a death; False once the tries are used up."""
@@ -119,6 +124,17 @@ class ServiceProcess:
         self.next_start = now + self.backoff_s * (2 ** self.restarts)
         self.restarts += 1
         return True
+
+    def end_group(self) -> None:
+        """SIGKILL whatever is left of the process group once its leader has exited: children of
+        a user's node that outlive it (one that ignores SIGINT, or a node that crashed). Once per
+        start, right after the exit is seen, while a member left keeps the group's id in use."""
+        if self.proc is not None and self._group_open:
+            self._group_open = False
+            try:
+                os.killpg(self.proc.pid, signal.SIGKILL)
+            except (ProcessLookupError, PermissionError):  # the group is empty already
+                pass
 
     def signal(self, signum: int) -> None:
         if self.running:
@@ -132,9 +148,10 @@ class ServiceProcess:
             return True
         try:
             self.proc.wait(timeout_s)
-            return True
         except subprocess.TimeoutExpired:
             return False
+        self.end_group()
+        return True
 
     def tail(self, lines: int = 15) -> str:
         try:

@@ -20,13 +20,15 @@ RECORDING = REPO / "examples" / "testing" / "data" / "paper-s1-4s.mcap"  # 41 sc
 
 pytestmark = pytest.mark.process
 
-# A user's node: holds its liveliness token and starts a child of its own, as a real one might.
+# A user's node: holds its liveliness token and starts a child of its own, as a real one might,
+# one that ignores SIGINT and so outlives the node's stop (CI once saw a child left behind).
 NODE = textwrap.dedent("""
     import json, os, subprocess, sys, threading, zenoh
     conf = zenoh.Config()
     conf.insert_json5("mode", '"client"')
     conf.insert_json5("connect/endpoints", json.dumps([os.environ["WOLFNAV_CONNECT"]]))
-    child = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(600)"])
+    child = subprocess.Popen([sys.executable, "-c",
+                              "import signal, time; signal.signal(signal.SIGINT, signal.SIG_IGN); time.sleep(600)"])
     with open(sys.argv[1], "w") as f:
         f.write(str(child.pid))
     with zenoh.open(conf) as s:
