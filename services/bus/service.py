@@ -35,6 +35,27 @@ def _exit_if_stuck(timeout_s: float, code: int) -> None:
 
 
 GATE_ENV = "WOLFNAV_START_GATE"  # a pipe's read end: open the session once a byte comes
+STOP_PIPE_ENV = "WOLFNAV_STOP_PIPE"  # a pipe's read end: its end of file means stop
+
+
+def _watch_stop_pipe(on_stop: Callable[[int], None]) -> None:
+    """A stop that needs no signal: the launcher holds the write end of a pipe and closes it to
+    stop the service (or the kernel does, when the launcher dies). CI saw a recorder heed neither
+    SIGINT nor SIGTERM for 13 s, its main loop running and both signal paths of stopsignal idle,
+    until SIGKILL cut its file short; the cause was not found, so the stop no longer rests on
+    signals alone."""
+    fd = os.environ.pop(STOP_PIPE_ENV, "")
+    if not fd:
+        return
+
+    def watch() -> None:
+        try:
+            os.read(int(fd), 1)  # returns at end of file (or on a byte)
+        except (OSError, ValueError):  # not a pipe of ours: no stop by pipe
+            return
+        on_stop(signal.SIGINT)
+
+    threading.Thread(target=watch, name="stop-pipe", daemon=True).start()
 
 
 def _wait_for_gate(stop: threading.Event) -> bool:
@@ -87,6 +108,7 @@ def run_service(service: str, args: argparse.Namespace, loop: Callable[[Node], i
         for n in opened:
             n.wake()
     on_stop_signals(on_stop)
+    _watch_stop_pipe(on_stop)
     # What the imports and warm-up made (numpy, numba, message classes) stays for the process's
     # life: frozen, the collector's full passes during the run no longer walk it.
     gc.freeze()

@@ -64,6 +64,7 @@ class ServiceProcess:
 
     gate: int | None = None  # write end of the start gate of a service started ahead (prestart)
     _group_open: bool = False  # its process group may still have members (see end_group)
+    _stop_pipe: int | None = None  # write end of the running process's stop pipe (wolfnav.bus.service)
 
     def start(self) -> None:
         """Start the process, or let a prestarted one go on (open its session)."""
@@ -90,13 +91,30 @@ class ServiceProcess:
             os.close(read_end)
 
     def _spawn(self, env: dict[str, str], pass_fds: tuple[int, ...]) -> None:
+        from wolfnav.bus.service import STOP_PIPE_ENV
+
         self.log_path.parent.mkdir(parents=True, exist_ok=True)
         out = open(self.log_path, "ab")
-        self.proc = subprocess.Popen(self.command_line(), env=env,
-                                     stdout=out, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
-                                     start_new_session=True, preexec_fn=stop_with_parent, pass_fds=pass_fds)
+        # the stop pipe: closing our end stops a wolfnav service even if its signals go unheeded
+        stop_read, stop_write = os.pipe()  # neither end is inherited by the other services
+        try:
+            self.proc = subprocess.Popen(self.command_line(), env={**env, STOP_PIPE_ENV: str(stop_read)},
+                                         stdout=out, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
+                                         start_new_session=True, preexec_fn=stop_with_parent,
+                                         pass_fds=(*pass_fds, stop_read))
+        except BaseException:
+            os.close(stop_write)
+            raise
+        finally:
+            os.close(stop_read)
+            out.close()
+        self._stop_pipe = stop_write
         self._group_open = True
-        out.close()
+
+    def _close_stop_pipe(self) -> None:
+        if self._stop_pipe is not None:
+            os.close(self._stop_pipe)
+            self._stop_pipe = None
 
     def close_gate(self) -> None:
         """A held process's gate closed without letting it go: it stops without opening a session."""
@@ -129,6 +147,7 @@ class ServiceProcess:
         """SIGKILL whatever is left of the process group once its leader has exited: children of
         a user's node that outlive it (one that ignores SIGINT, or a node that crashed). Once per
         start, right after the exit is seen, while a member left keeps the group's id in use."""
+        self._close_stop_pipe()
         if self.proc is not None and self._group_open:
             self._group_open = False
             try:
@@ -137,6 +156,8 @@ class ServiceProcess:
                 pass
 
     def signal(self, signum: int) -> None:
+        if signum in (signal.SIGINT, signal.SIGTERM):
+            self._close_stop_pipe()
         if self.running:
             try:
                 os.killpg(self.proc.pid, signum)

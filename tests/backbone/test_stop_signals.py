@@ -91,3 +91,36 @@ def test_a_service_stopped_by_sigterm_as_soon_as_it_is_alive_exits_0(argv, route
         assert proc.wait(10) == 0
     finally:
         stop(proc)
+
+
+DEAF = textwrap.dedent("""
+    import signal, sys
+    signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT, signal.SIGTERM})  # both signals unheeded
+    from wolfnav.cli import main
+    sys.exit(main(["router", "--listen", "tcp/127.0.0.1:0"]))
+""")
+
+
+def test_the_launcher_stops_a_service_that_heeds_no_stop_signal_through_its_stop_pipe(tmp_path):
+    # CI saw a recorder heed neither SIGINT nor SIGTERM until SIGKILL cut its file short; closing
+    # the stop pipe stops the service cleanly whatever became of its signals
+    import os
+    import time
+    from wolfnav.launcher.supervisor import ServiceProcess, stop_all
+    from wolfnav.netutil import pid_running
+
+    s = ServiceProcess("deaf", [sys.executable, "-c", DEAF], dict(os.environ), tmp_path / "deaf.log", foreign=True)
+    s.start()
+    try:
+        deadline = time.monotonic() + 30
+        while "routing" not in s.tail() and s.running and time.monotonic() < deadline:
+            time.sleep(0.05)
+        assert s.running, s.tail()
+        t0 = time.monotonic()
+        stop_all([s], timeout_s=10.0)
+        assert s.proc.returncode == 0, f"not a clean stop (SIGKILL is -9): {s.proc.returncode}\n{s.tail()}"
+        assert time.monotonic() - t0 < 10.0, "stopped only by the SIGTERM/SIGKILL escalation"
+    finally:
+        if pid_running(s.proc.pid):
+            os.killpg(s.proc.pid, 9)
+            s.proc.wait()
