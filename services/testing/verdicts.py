@@ -101,14 +101,16 @@ def assert_no_contact(source, scenario=None) -> Verdict:
 def assert_clearance(source, at_least_m: float, scenario=None) -> Verdict:
     """The robot's edge stayed at least `at_least_m` from every obstacle."""
     v = _verdict(source, scenario)
-    assert v.min_clearance_m is not None and v.min_clearance_m >= at_least_m, \
-        f"least clearance {v.min_clearance_m} m, under at_least_m={at_least_m:g}: {v.describe()}"
+    assert v.min_clearance_m is not None, f"no clearance to judge (no odom or no sim/obstacles): {v.describe()}"
+    assert v.min_clearance_m >= at_least_m, \
+        f"least clearance {v.min_clearance_m:.3f} m, under at_least_m={at_least_m:g}: {v.describe()}"
     return v
 
 
 def assert_path_length(source, at_most_m: float, scenario=None) -> Verdict:
     """The path driven (to the goal, or all of it) was at most `at_most_m` long."""
     v = _verdict(source, scenario)
-    assert v.path_length_m is not None and v.path_length_m <= at_most_m, \
-        f"path {v.path_length_m} m, over at_most_m={at_most_m:g}: {v.describe()}"
+    assert v.path_length_m is not None, f"no path to judge (no odom): {v.describe()}"
+    assert v.path_length_m <= at_most_m, \
+        f"path {v.path_length_m:.2f} m, over at_most_m={at_most_m:g}: {v.describe()}"
     return v

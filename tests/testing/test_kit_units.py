@@ -8,14 +8,21 @@ import pytest
 from wolfnav.logs.reader import Message, read_log
 from wolfnav.schemas import codec
 from wolfnav.schemas import messages as m
-from wolfnav.testing import assert_no_contact, assert_reached, compare, first_difference, verdict
+from wolfnav.testing import (assert_clearance, assert_no_contact, assert_path_length, assert_reached, compare,
+                             first_difference, verdict)
 from tests.procs import REPO
 
 LOG = read_log(REPO / "tests" / "data" / "paper-s1.mcap")  # reaches the goal at t = 14.7 s, no contact
 
 
-def test_verdicts_of_a_clean_run_and_what_a_late_or_touching_one_says():
-    v = assert_reached(LOG, within_s=20)
+@pytest.fixture(scope="module")
+def clean():
+    """LOG's verdict, judged once for the tests here (1.5 s)."""
+    return verdict(LOG)
+
+
+def test_verdicts_of_a_clean_run_and_what_a_late_or_touching_one_says(clean):
+    v = assert_reached(clean, within_s=20)
     assert v.reached and 10 < v.time_s < 20 and v.contacts == [] and v.path_length_m > 14
     assert_no_contact(v)
     with pytest.raises(AssertionError, match=r"reached in 1\d\.\d\d s of sim time.*later than within_s=5"):
@@ -56,3 +63,16 @@ def test_first_difference_reaches_into_arrays():
     path, a, b = first_difference(scan, other)
     assert path == "ranges[7]" and b == pytest.approx(a + 0.5)
     assert first_difference(scan, other, {"ranges": 0.6}) is None
+
+
+def test_clearance_and_path_length_verdicts_and_what_they_say_when_they_fail(clean):
+    v = clean  # least clearance 0.097 m, path 14.52 m
+    assert assert_clearance(v, at_least_m=0.05) is v and assert_path_length(v, at_most_m=20) is v
+    with pytest.raises(AssertionError, match=r"^least clearance 0\.097 m, under at_least_m=0\.2: reached in "
+                                             r"14\.68 s of sim time, path 14\.52 m, least clearance 0\.097 m"):
+        assert_clearance(v, at_least_m=0.2)
+    with pytest.raises(AssertionError, match=r"^path 14\.52 m, over at_most_m=12\.5: reached in 14\.68 s"):
+        assert_path_length(v, at_most_m=12.5)
+    with pytest.raises(AssertionError, match=r"^no clearance to judge \(no odom or no sim/obstacles\): .*"
+                                             r"least clearance n/a"):
+        assert_clearance(dataclasses.replace(v, min_clearance_m=None), at_least_m=0.0)
