@@ -11,18 +11,16 @@ import pytest
 from mcap.reader import make_reader
 from mcap_ros2.decoder import DecoderFactory
 from rosbags.rosbag2 import Reader, StoragePlugin, Writer
-from rosbags.interfaces import QosDurability
+from rosbags.interfaces import Qos, QosDurability, QosHistory, QosLiveliness, QosReliability, QosTime
 
 from wolfnav.logs.reader import read_log
 from wolfnav.recorder import rosbag2
 from wolfnav.recorder.core import Recorder
-from wolfnav.recorder.writer import LogWriter, sidecar_path
+from wolfnav.recorder.writer import LogWriter, key_of, key_qos, sidecar_path
 from wolfnav.schemas import codec
 from wolfnav.schemas import messages as m
 from tests.logs._logs import T0_NS, map_bytes, odom_bytes, scan_bytes, small_log
 from tests.procs import REPO, wolfnav_cmd
-
-LATCHED = {"/map"}  # of the keys small_log writes
 
 
 def test_std_msgs_string_hash_is_rosbag2s():
@@ -38,22 +36,36 @@ def test_qos_text_is_yaml_cpp_block_style():
     assert lines[-1] == "  avoid_ros_namespace_conventions: false" and not text.endswith("\n")
 
 
+def rosbags_qos(offered: rosbag2.Qos) -> Qos:
+    """The whole profile rosbags must read back for one the writer offers: its policies, and what
+    every profile leaves unbounded (deadline, lifespan, lease) or automatic (liveliness)."""
+    infinite = QosTime(*rosbag2.INFINITE)
+    return Qos(QosHistory[offered.history.upper()], offered.depth, QosReliability[offered.reliability.upper()],
+               QosDurability[offered.durability.upper()], infinite, infinite, QosLiveliness.AUTOMATIC, infinite,
+               False)
+
+
+def test_the_writer_offers_the_qos_ros_2_publishers_of_its_keys_offer():
+    """The read-back test below trusts key_qos, so it is pinned here: tf2's broadcasters (tf depth
+    100, tf_static transient local depth 1), a latched map, sensor keys at rclcpp's default."""
+    assert key_qos("map").durability == key_qos("tf_static").durability == "transient_local"
+    assert (key_qos("odom").depth, key_qos("tf").depth, key_qos("tf_static").depth) == (10, 100, 1)
+
+
 @pytest.mark.parametrize("as_folder", [True, False], ids=["bag folder", "bare file"])
 def test_recording_opens_with_rosbags_reader_and_qos_reads_back(tmp_path, as_folder):
     path = tmp_path / "run.mcap"
-    written = small_log(str(path))
+    written = small_log(str(path), with_tf=True)
     assert (tmp_path / "run" / "metadata.yaml").is_file()
     typed = [w for w in written if w[0] != "not/in/the/table"]
     with Reader(tmp_path / "run" if as_folder else path) as reader:
         by_topic = {c.topic: c for c in reader.connections}
-        assert set(by_topic) == {"/map", "/odom", "/scan"}
+        assert set(by_topic) == {"/map", "/odom", "/scan", "/tf", "/tf_static"}
         for topic, conn in by_topic.items():
             assert conn.msgtype == codec.TYPESTORE.types[conn.msgtype].__msgtype__
             if as_folder:  # rosbags takes the hash from metadata.yaml (the MCAP test checks the file's)
                 assert conn.digest == rosbag2.type_hash(conn.msgtype)
-            (qos,) = conn.ext.offered_qos_profiles
-            want = QosDurability.TRANSIENT_LOCAL if topic in LATCHED else QosDurability.VOLATILE
-            assert qos.durability == want and qos.depth == (1 if topic in LATCHED else 10)
+            assert conn.ext.offered_qos_profiles == [rosbags_qos(key_qos(key_of(topic)))], topic
         got = [(c.topic, bytes(raw), t) for c, t, raw in reader.messages()]
         assert reader.message_count == len(typed)
     assert got == [("/" + k, d, t) for k, d, t in typed]
