@@ -7,13 +7,14 @@ import subprocess
 import sys
 import threading
 import time
+from collections import Counter
 from pathlib import Path
 
 import pytest
 from mcap.reader import make_reader
 
 from wolfnav.schemas import codec
-from wolfnav.schemas.messages import to_sec
+from wolfnav.schemas.messages import tf_message, to_sec, transform_stamped
 from wolfnav.world.scenario import list_scenarios, load_scenario
 from wolfnav import topics
 from tests.procs import REPO, wolfnav_cmd
@@ -249,24 +250,36 @@ def test_lockstep_holds_time_while_the_recorder_restarts_so_the_log_ends_at_the_
     assert "time goes on at t =" in sim_log, sim_log[-2000:]
 
 
+FOREIGN_TF = ("map", "odom")  # what a bridged robot's localisation puts on /tf (ours is odom -> base_link)
+FOREIGN_KEY = "battery_state"  # a key of a type the table does not know
+
+
+def vandalize(node, stop: threading.Event) -> None:
+    """Every 20 ms: garbage on every table key, and what a bridged robot adds to the bus: a
+    well-formed /tf of its own and a key we have no type for."""
+    pubs = {k: node.raw_publisher(k) for k in topics.TOPICS}
+    foreign_key = node.raw_publisher(FOREIGN_KEY)
+    tf = codec.encode("tf2_msgs/msg/TFMessage", tf_message([transform_stamped(0.0, *FOREIGN_TF, 0.5, -0.25, 0.1)]))
+    junk = [b"", b"\x00\x01\x00\x00\xff\xff\xff\x7f", os.urandom(64), os.urandom(1500)]
+    i = 0
+    while not stop.is_set():
+        for p in pubs.values():
+            p.put(junk[i % len(junk)])
+        pubs["tf"].put(tf)
+        foreign_key.put(junk[i % len(junk)])
+        i += 1
+        stop.wait(0.02)
+
+
 def test_garbage_on_every_key_during_a_run(tmp_path):
+    """No service dies of it, and (issue 15) the recording has no schemaless channel: ros2 bag and
+    rosbags read it whole, the foreign /tf with its schema, the garbage counted in the sidecar."""
     from wolfnav.bus import BusOptions, Node
     proc, log = run("paper-s2", "--rate", "0", tmp_path=tmp_path, wait=False)
     state = wait_state(tmp_path / "run.services")
     node = Node("vandal", BusOptions(connect=[state["endpoint"]]), strict=False)
     stop = threading.Event()
-
-    def vandalize():
-        pubs = [node.raw_publisher(k) for k in topics.TOPICS]
-        junk = [b"", b"\x00\x01\x00\x00\xff\xff\xff\x7f", os.urandom(64), os.urandom(1500)]
-        i = 0
-        while not stop.is_set():
-            for p in pubs:
-                p.put(junk[i % len(junk)])
-            i += 1
-            stop.wait(0.02)
-
-    t = threading.Thread(target=vandalize)
+    t = threading.Thread(target=vandalize, args=(node, stop))
     t.start()
     try:
         out, err = proc.communicate(timeout=240)
@@ -277,6 +290,55 @@ def test_garbage_on_every_key_during_a_run(tmp_path):
     s = summary(out)
     assert proc.returncode == 0 and s["reached"] and s["collisions"] == 0, err[-2000:]
     assert s["restarts"] == {}, "a service died from garbage"
+    assert_every_channel_typed(log)
+    assert_rosbags_reads_the_foreign_tf(log)
+    assert_garbage_set_aside_and_counted(log)
+
+
+def assert_every_channel_typed(log: Path) -> None:
+    """No channel without a schema: rosbag2's MCAP reader refuses the whole file over one."""
+    with open(log, "rb") as f:
+        s = make_reader(f).get_summary()
+    assert s.channels and [c.topic for c in s.channels.values() if c.schema_id == 0] == []
+    names = {c.topic: s.schemas[c.schema_id].name for c in s.channels.values()}
+    assert names["/tf"] == "tf2_msgs/msg/TFMessage" and "/" + FOREIGN_KEY not in names
+
+
+def assert_rosbags_reads_the_foreign_tf(log: Path) -> None:
+    """rosbags opens the bag folder and the bare file alike; /tf holds the sim's and the robot's frames."""
+    from rosbags.rosbag2 import Reader
+
+    with Reader(log) as bare:
+        listed = {c.topic: (c.msgtype, c.msgcount) for c in bare.connections}
+    with Reader(log.with_suffix("")) as bag:
+        assert {c.topic: (c.msgtype, c.msgcount) for c in bag.connections} == listed
+        tf = [c for c in bag.connections if c.topic == "/tf"]
+        frames = {(t.header.frame_id, t.child_frame_id) for c, _, raw in bag.messages(connections=tf)
+                  for t in codec.TYPESTORE.deserialize_cdr(raw, c.msgtype).transforms}
+    assert {FOREIGN_TF, ("odom", "base_link")} <= frames
+
+
+def assert_garbage_set_aside_and_counted(log: Path) -> None:
+    """Every key's garbage, and the untyped key whole, in the sidecar; counted per key in the file's
+    counts and in metadata.yaml, as the recorder counts them."""
+    from ruamel.yaml import YAML
+
+    from wolfnav.recorder.writer import COUNTS_NAME, sidecar_path
+
+    aside = [json.loads(line) for line in sidecar_path(log).read_text().splitlines()]
+    with open(log, "rb") as f:
+        counts = {m.name: m.metadata for m in make_reader(f).iter_metadata()}[COUNTS_NAME]
+    per_key = Counter(a["key"] for a in aside)
+    assert set(per_key) == {*topics.TOPICS, FOREIGN_KEY}
+    assert {k: str(n) for k, n in per_key.items()} == {k[len("undecoded/"):]: v for k, v in counts.items()
+                                                       if k.startswith("undecoded/")}
+    assert counts[f"received/{FOREIGN_KEY}"] == counts[f"undecoded/{FOREIGN_KEY}"]
+    assert {a["reason"] for a in aside if a["key"] == FOREIGN_KEY} == {"no known ROS type for this key"}
+    assert all(a["reason"].startswith("not a valid ") for a in aside if a["key"] != FOREIGN_KEY)
+    assert counts["received"] == counts["written"] and counts["undecoded"] == str(len(aside))
+    info = YAML(typ="safe").load((log.with_suffix("") / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
+    assert info["custom_data"]["wolfnav.undecoded"] == str(len(aside))
+    assert (log.with_suffix("") / info["custom_data"]["wolfnav.undecoded_file"]).is_file()
 
 
 def test_a_sim_status_saying_goal_reached_with_the_robot_away_is_no_success(tmp_path):
