@@ -29,6 +29,7 @@ RESTART_POLICIES = ("on-failure", "never")
 STARTS = ("before_goal", "after_goal")
 _NODE_KEYS = {"name", "command", "args", "namespace", "when", "start", "ready", "ready_as", "restart",
               "max_restarts", "backoff_s", "output", "stop", "note"}
+RUN_WIDE_OPTION = "--ros-discovery"  # one value for every node of a run (docs/graph.md)
 
 
 def shipped_graphs() -> dict[str, Path]:
@@ -167,6 +168,7 @@ def load_graph(path: str | Path) -> Graph:
         args = n.get("args", [])
         if not isinstance(args, list) or not all(isinstance(a, str) for a in args):
             raise InputError("must be a list of strings", source=src, field=where + ".args")
+        _refuse_run_wide_option(args, src, where)
         for key, allowed in (("restart", RESTART_POLICIES), ("start", STARTS), ("ready", ("alive",)),
                              ("stop", ("with_others", "last"))):
             if key in n and n[key] not in allowed:
@@ -177,6 +179,18 @@ def load_graph(path: str | Path) -> Graph:
         if not isinstance(b, (int, float)) or not (0 < b < 3600):
             raise InputError("must be a number of seconds in (0, 3600)", source=src, field=where + ".backoff_s")
     return Graph(src, head.get("name", Path(path).stem), head.get("description", ""), robots, nodes)
+
+
+def _refuse_run_wide_option(args: list[str], src: str, where: str) -> None:
+    """--ros-discovery in one node's args would split the graph, half of it on rmw_zenoh's keys
+    and half on the bare ones. argparse takes abbreviations, so `--ros-disc` counts too (`--ro`
+    does not: it is also --robot-radius)."""
+    for i, a in enumerate(args):
+        opt = a.split("=", 1)[0]
+        if opt.startswith("--ros") and RUN_WIDE_OPTION.startswith(opt):
+            raise InputError(f"{RUN_WIDE_OPTION} is one setting for the whole run, not a node's: give it to "
+                             f"`wolfnav run {RUN_WIDE_OPTION}` (or WOLFNAV_ROS_DISCOVERY)",
+                             source=src, field=f"{where}.args[{i}]")
 
 
 def _expand_text(value, variables: dict, source: str, where: str) -> str:

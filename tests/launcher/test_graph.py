@@ -99,6 +99,25 @@ def test_bad_graph_files_are_one_input_error(tmp_path, text, field):
     assert str(path) in str(exc.value) and field in str(exc.value)
 
 
+@pytest.mark.parametrize("args", [
+    '["paper-s1", "--ros-discovery", "rmw_zenoh"]', '["--ros-discovery=off"]', '["--ros-disc", "bridge"]'])
+def test_ros_discovery_in_a_nodes_args_is_refused_in_one_line(tmp_path, args):
+    # One mode per run (docs/graph.md): a node of its own mode would speak to the others on other keys.
+    path = tmp_path / "g.toml"
+    path.write_text(f'[[node]]\nname = "sim"\ncommand = "sim"\nargs = {args}\n')
+    with pytest.raises(InputError) as exc:
+        load_graph(path)
+    i = 1 if "paper-s1" in args else 0
+    assert str(exc.value).startswith(f"{path}: node[0].args[{i}]: --ros-discovery is one setting for the whole run")
+    assert "`wolfnav run --ros-discovery`" in str(exc.value) and "\n" not in str(exc.value)
+
+
+def test_options_that_only_look_like_ros_discovery_pass(tmp_path):
+    path = tmp_path / "g.toml"
+    path.write_text('[[node]]\nname = "planner"\ncommand = "planner"\nargs = ["--ro", "0.3", "--meta", "x=--ros-discovery"]\n')
+    load_graph(path)
+
+
 def test_unknown_variable_is_named_before_anything_starts(tmp_path):
     path = tmp_path / "g.toml"
     path.write_text('[[node]]\nname = "sim"\ncommand = "sim"\nargs = ["${scenari}"]\n')
