@@ -37,7 +37,7 @@ CMD_VEL_TYPES = {"twist_stamped": TWIST_STAMPED, "twist": TWIST}
 
 # "recorder" and "viz" subscribe to everything through "**"; they are listed where they use a key.
 TOPICS: dict[str, Topic] = {t.key: t for t in (
-    _t("clock", "rosgraph_msgs/msg/Clock", "sim replay", "launcher viz"),
+    _t("clock", "rosgraph_msgs/msg/Clock", "sim replay", "viz"),
     _t("odom", "nav_msgs/msg/Odometry", "sim replay", "planner controller launcher viz",
        note="ground truth pose, frame odom, child base_link"),
     _t("scan", "sensor_msgs/msg/LaserScan", "sim replay", "controller viz"),
@@ -49,7 +49,7 @@ TOPICS: dict[str, Topic] = {t.key: t for t in (
        note="base_link -> laser, the lidar's mount"),
     _t("map", "nav_msgs/msg/OccupancyGrid", "mapserver replay", "planner viz", latched=True),
     _t("goal_pose", "geometry_msgs/msg/PoseStamped", "launcher replay goal", "planner controller sim viz", latched=True),
-    _t("plan", "nav_msgs/msg/Path", "planner replay", "controller sim launcher viz", latched=True),
+    _t("plan", "nav_msgs/msg/Path", "planner replay", "controller sim viz", latched=True),
     _t("local_plan", "nav_msgs/msg/Path", "controller replay", "viz", note="the chosen trajectory"),
     _t("sim/obstacles", "visualization_msgs/msg/MarkerArray", "sim replay", "viz",
        note="ground truth; marker id = obstacle index in the scenario"),
@@ -59,7 +59,7 @@ TOPICS: dict[str, Topic] = {t.key: t for t in (
        note="answers every replan request with its stamp (the lockstep controller waits for it)"),
     _t("controller/status", "wolfnav_msgs/msg/ControllerStatus", "controller replay", "planner launcher viz",
        note="critic scores of the winner; replan requests"),
-    _t("rosout", "rcl_interfaces/msg/Log", "launcher sim mapserver planner controller recorder", "viz",
+    _t("rosout", "rcl_interfaces/msg/Log", "launcher sim mapserver planner controller", "viz",
        note="events worth keeping in the log: restarts, plan failures"),
 )}
 
