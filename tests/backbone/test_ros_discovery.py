@@ -5,7 +5,6 @@ in rmw_zenoh's form (key, attachment; plan and goal as transient-local caches) d
 controller, and its cmd_vel comes back on rmw_zenoh's key with a well-formed attachment."""
 from __future__ import annotations
 
-import json
 import threading
 import time
 
@@ -21,6 +20,7 @@ from wolfnav.schemas import codec, messages as m
 from wolfnav.sim2d.world import Sim
 from wolfnav.world.scenario import load_scenario
 from tests.procs import spawn, stop
+from tests.rosside import RosSide, bridge_routes, expected
 
 SCENARIO = load_scenario("paper-s1")
 
@@ -34,43 +34,6 @@ def test_mode_comes_from_option_or_environment_and_is_checked():
     with pytest.raises(InputError, match="ROS_DOMAIN_ID"):
         BusOptions.from_args(None, env={"ROS_DOMAIN_ID": "x"})
     assert BusOptions(ros_discovery="rmw_zenoh").to_env()["WOLFNAV_ROS_DISCOVERY"] == "rmw_zenoh"
-
-
-def expected(service: str) -> set[tuple[str, str, str, bool]]:
-    """(kind, ROS topic, type, transient local) of every endpoint services/topics.py gives `service`."""
-    return ({("MP", "/" + k, topics.type_of(k), topics.topic(k).latched) for k in topics.publishes(service)}
-            | {("MS", "/" + k, topics.type_of(k), topics.topic(k).latched) for k in topics.subscribes(service)})
-
-
-class RosSide:
-    """A plain zenoh session where a ROS 2 graph would be: it collects liveliness tokens."""
-
-    def __init__(self, endpoint: str):
-        conf = zenoh.Config()
-        conf.insert_json5("connect/endpoints", json.dumps([endpoint]))
-        conf.insert_json5("scouting/multicast/enabled", "false")
-        conf.insert_json5("timestamping/enabled", "true")
-        self.session = zenoh.open(conf)
-        self.tokens: set[str] = set()
-        self.changed = threading.Condition()
-        liv = self.session.liveliness()
-        self._subs = [liv.declare_subscriber(k, self._on, history=True) for k in ("@ros2_lv/**", "@/**/@ros2_lv/**")]
-
-    def _on(self, sample: zenoh.Sample) -> None:
-        with self.changed:
-            (self.tokens.add if sample.kind == zenoh.SampleKind.PUT else self.tokens.discard)(str(sample.key_expr))
-            self.changed.notify_all()
-
-    def wait(self, done, timeout_s: float = 20.0):
-        with self.changed:
-            assert self.changed.wait_for(lambda: done(set(self.tokens)), timeout_s), sorted(self.tokens)
-
-    def bridge_routes(self) -> set:
-        return {(r.kind, "/" + r.key, r.type, r.qos.transient_local) for r in
-                map(rg.parse_bridge_token, (t for t in self.tokens if t.startswith("@/")))}
-
-    def rmw_entities(self) -> list[rg.RmwEntity]:
-        return [rg.parse_rmw_token(t) for t in self.tokens if t.startswith("@ros2_lv/")]
 
 
 def rmw_key(key: str, hash_: str | None = None) -> str:
@@ -96,14 +59,13 @@ def test_ros_graph_sees_both_modes_and_rmw_zenoh_messages_drive_the_controller(r
     try:
         want = expected("controller")
         ros.wait(lambda _: ros.bridge_routes() == want and
-                 {(e.kind, e.topic, e.type, e.qos.transient_local) for e in ros.rmw_entities() if e.kind != "NN"} == want)
+                 {(e.kind, e.topic, e.type, e.qos) for e in ros.rmw_entities() if e.kind != "NN"} == want)
         entities = ros.rmw_entities()
         nodes = [e for e in entities if e.kind == "NN"]
         assert [(n.node, n.namespace, n.enclave) for n in nodes] == [("wolfnav_controller", "/", "/")]
         assert {e.zid for e in entities} == {nodes[0].zid}  # every endpoint belongs to that node's session
         assert all(e.type_hash == type_hash(e.type) for e in entities if e.kind != "NN")
-        assert all(r.type_hash == type_hash(r.type) for r in map(rg.parse_bridge_token,
-                                                                 (t for t in ros.tokens if t.startswith("@/"))))
+        assert all(r.type_hash == type_hash(r.type) for r in bridge_routes(ros.tokens))
 
         # The ROS side publishes as rmw_zenoh does: plan and goal transient local (a cache the
         # controller's history query reads), odom and scan plain, every message with an attachment.
@@ -146,5 +108,5 @@ def test_ros_graph_sees_both_modes_and_rmw_zenoh_messages_drive_the_controller(r
     finally:
         cmd_sub.undeclare()
         codes = stop(native), stop(bridged)
-        ros.session.close()
+        ros.close()
     assert codes == (0, 0), native.stderr.read().decode()[-2000:] + bridged.stderr.read().decode()[-2000:]
