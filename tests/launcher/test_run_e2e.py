@@ -7,7 +7,9 @@ import subprocess
 import sys
 import threading
 import time
+from collections import Counter
 from pathlib import Path
+from typing import NamedTuple
 
 import pytest
 from mcap.reader import make_reader
@@ -16,7 +18,10 @@ from wolfnav.schemas import codec
 from wolfnav.schemas.messages import to_sec
 from wolfnav.world.scenario import list_scenarios, load_scenario
 from wolfnav import topics
+from wolfnav.bus import rosgraph as rg
+from wolfnav.bus.discovery import type_hash
 from tests.procs import REPO, wolfnav_cmd
+from tests.rosside import RosSide, bridge_graph, bridge_routes, expected, rmw_entities, rmw_graph
 
 pytestmark = pytest.mark.process
 
@@ -83,13 +88,59 @@ class SimClock:
         self.node.close()
 
 
+class WatchedRun(NamedTuple):
+    """A finished run (indexed as run()'s result) and what a ROS 2 graph saw of it."""
+    code: int
+    out: str
+    err: str
+    log: Path
+    services: frozenset[str]  # every service process of the run, the launcher too
+    tokens: frozenset[str]    # every ROS 2 liveliness token announced while it ran
+
+
+def watched_run(*args, tmp_path: Path, name: str) -> WatchedRun:
+    """`run`, with a plain zenoh session on the run's router from the moment it names its endpoint:
+    the services are up and stay so until the end, and the session's history query finds their tokens."""
+    proc, log = run(*args, tmp_path=tmp_path, name=name, wait=False)
+    try:
+        state = wait_state(tmp_path / f"{name}.services")
+        ros = RosSide(state["endpoint"])
+        try:
+            out, err = proc.communicate(timeout=300)
+        finally:
+            ros.close()
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+            proc.wait()
+    return WatchedRun(proc.returncode, out, err, log, frozenset(state["pids"]) | {"launcher"}, frozenset(ros.seen))
+
+
+@pytest.fixture(scope="module")
+def paper_s2(tmp_path_factory):
+    """paper-s2 at --rate 0 by --ros-discovery mode ("default": no option), each run once for the
+    module and only when a test asks: the packaged-scenario test's run is the default run that the
+    rmw_zenoh run must equal, and both are the runs whose ROS 2 graphs are checked."""
+    runs: dict[str, WatchedRun] = {}
+
+    def get(mode: str) -> WatchedRun:
+        if mode not in runs:
+            extra = [] if mode == "default" else ["--ros-discovery", mode]
+            runs[mode] = watched_run("paper-s2", "--rate", "0", *extra, tmp_path=tmp_path_factory.mktemp(mode), name=mode)
+        return runs[mode]
+    return get
+
+
 @pytest.mark.parametrize("scenario", [name for name, _ in list_scenarios()])
-def test_every_packaged_scenario_reaches_the_goal_without_collision(scenario, tmp_path):
+def test_every_packaged_scenario_reaches_the_goal_without_collision(scenario, tmp_path, paper_s2):
     extra = []
     if scenario == "paper-s1":  # this one's run also takes a parameters file (docs/interfaces.md §8)
         (tmp_path / "params.yaml").write_text("planner:\n  ros__parameters:\n    iterations: 80\n")
         extra = ["--params", str(tmp_path / "params.yaml")]
-    code, out, err, log = run(scenario, "--rate", "0", *extra, tmp_path=tmp_path)
+    if scenario == "paper-s2":
+        code, out, err, log = paper_s2("default")[:4]
+    else:
+        code, out, err, log = run(scenario, "--rate", "0", *extra, tmp_path=tmp_path)
     s = summary(out)
     assert code == 0 and s["reached"], (s, err[-2000:])
     assert s["collisions"] == 0
@@ -154,14 +205,10 @@ def _comparable(log) -> tuple[float, dict[str, list]]:
     return end, out
 
 
-def test_same_seed_gives_identical_odom_sequences(tmp_path):
-    """Lockstep determinism whatever the outcome: paper-dyn-2 at seed 5 ends in a contact with a
-    mover (obstacle 8) at t = 13.1 s, and does so identically every time. The second run speaks
-    rmw_zenoh_cpp's keys and attachments (--ros-discovery rmw_zenoh) and must not differ: the same
-    topics recorded under their ROS names, the same payloads."""
-    a = run("paper-dyn-2", "--rate", "0", "--seed", "5", tmp_path=tmp_path, name="a")
-    b = run("paper-dyn-2", "--rate", "0", "--seed", "5", "--ros-discovery", "rmw_zenoh", tmp_path=tmp_path, name="b")
-    assert a[0] in (0, 1) and a[0] == b[0], (a[2][-1500:], b[2][-1500:])
+def assert_same_run(a, b) -> None:
+    """Two lockstep runs (run()'s results) went the same way: exit status, summary (but the log's
+    name), odometry, and every topic's messages as _comparable leaves them."""
+    assert a[0] == b[0], (a[2][-1500:], b[2][-1500:])
     sa, sb = summary(a[1]), summary(b[1])
     assert {k: v for k, v in sa.items() if k != "log"} == {k: v for k, v in sb.items() if k != "log"}
     (oa, cut_a), (ob, cut_b) = _odom_sequence(a[3]), _odom_sequence(b[3])
@@ -181,6 +228,62 @@ def test_same_seed_gives_identical_odom_sequences(tmp_path):
         assert end_a == end_b and sorted(ma) == sorted(mb)
         assert {t: len(v) for t, v in ma.items()} == {t: len(v) for t, v in mb.items()}
         assert ma == mb
+
+
+def test_same_seed_gives_identical_odom_sequences(tmp_path):
+    """Lockstep determinism whatever the outcome: paper-dyn-2 at seed 5 ends in a contact with a
+    mover (obstacle 8) at t = 13.1 s, and does so identically every time. The second run speaks
+    rmw_zenoh_cpp's keys and attachments (--ros-discovery rmw_zenoh) and must not differ: the same
+    topics recorded under their ROS names, the same payloads."""
+    a = run("paper-dyn-2", "--rate", "0", "--seed", "5", tmp_path=tmp_path, name="a")
+    b = run("paper-dyn-2", "--rate", "0", "--seed", "5", "--ros-discovery", "rmw_zenoh", tmp_path=tmp_path, name="b")
+    assert a[0] in (0, 1), a[2][-1500:]
+    assert_same_run(a, b)
+
+
+def goal_miss_m(odom: list, scenario: str) -> float:
+    """How far the last recorded ground-truth pose is from the scenario's goal."""
+    goal, end = load_scenario(scenario).robot.goal, odom[-1].pose.pose.position
+    return math.hypot(end.x - goal[0], end.y - goal[1])
+
+
+def test_paper_s2_over_rmw_zenoh_reaches_the_goal_and_records_as_the_default_run(paper_s2):
+    """Issue 16's acceptance: `wolfnav run paper-s2 --rate 0 --ros-discovery rmw_zenoh` reaches the
+    goal, and its recording equals the default run's message for message: the same topics (under
+    their ROS names), the same payloads, but what races in any lockstep run (_comparable)."""
+    default, native = paper_s2("default"), paper_s2("rmw_zenoh")
+    tolerance = load_scenario("paper-s2").robot.goal_tolerance_m
+    for r in (default, native):
+        s = summary(r.out)
+        assert r.code == 0 and s["reached"] and s["collisions"] == 0, (s, r.err[-2000:])
+        odom = [codec.decode("nav_msgs/msg/Odometry", d) for t, _, d in read_log(r.log) if t == "/odom"]
+        assert goal_miss_m(odom, "paper-s2") <= tolerance
+    assert EXPECTED_TOPICS <= {t for t, _, _ in read_log(native.log)}
+    assert_same_run(default, native)
+
+
+@pytest.mark.parametrize("mode", ["default", "rmw_zenoh"])
+def test_ros_2_sees_every_service_of_a_run_as_the_topic_table_gives_it(paper_s2, mode):
+    """Issue 16's acceptance: from a plain zenoh session on the run's router, every wolfnav entity
+    decodes the way zenoh-bridge-ros2dds (the default mode) or rmw_zenoh_cpp reads it, and each
+    service announces exactly the endpoints services/topics.py gives it: kind, topic, type, QoS."""
+    r = paper_s2(mode)
+    assert r.code == 0, r.err[-2000:]
+    want = {s: expected(s) for s in r.services}
+    if mode == "default":
+        assert not rmw_entities(r.tokens), "the default mode announced rmw_zenoh entities"
+        # the recorder's `**` is raw: nothing to announce, no route of its own
+        got, exp = bridge_graph(r.tokens), Counter(frozenset(e) for e in want.values() if e)
+        assert got == exp, f"sessions announcing other routes: {list(got - exp)}; missing: {list(exp - got)}"
+        hashed = bridge_routes(r.tokens)
+    else:
+        assert not bridge_routes(r.tokens), "rmw_zenoh mode announced bridge routes"
+        assert rmw_graph(r.tokens) == {rg.node_name(s): e for s, e in want.items()}
+        entities = rmw_entities(r.tokens)
+        assert {(e.domain, e.enclave, e.namespace) for e in entities} == {(0, "/", "/")}
+        assert len({(e.zid, e.eid) for e in entities}) == len(entities), "an entity id used twice in a node"
+        hashed = [e for e in entities if e.kind != rg.NODE]
+    assert all(x.type_hash == type_hash(x.type) for x in hashed)
 
 
 def kill_mid_run(tmp_path, service, at_s, rate, scenario="paper-s1"):
@@ -241,9 +344,7 @@ def test_lockstep_holds_time_while_the_recorder_restarts_so_the_log_ends_at_the_
     odom = [codec.decode("nav_msgs/msg/Odometry", d) for t, _, d in read_log(parts[1]) if t == "/odom"]
     stamps = [to_sec(o.header.stamp) for o in odom]
     assert stamps and stamps[0] <= 3.5, f"the second part starts at t = {stamps[:1]} s, not where the first stopped"
-    robot = load_scenario("paper-s1").robot
-    end = odom[-1].pose.pose.position
-    assert math.hypot(end.x - robot.goal[0], end.y - robot.goal[1]) <= robot.goal_tolerance_m
+    assert goal_miss_m(odom, "paper-s1") <= load_scenario("paper-s1").robot.goal_tolerance_m
     assert stamps[-1] >= clock.summary["time_s"] - 0.1, (stamps[-1], clock.summary)
     sim_log = (tmp_path / "run.services" / "sim.log").read_text()
     assert "time goes on at t =" in sim_log, sim_log[-2000:]
