@@ -36,6 +36,35 @@ def pid_running(pid: int) -> bool:
         return False
 
 
+def group_members(pgid: int) -> list[int]:
+    """The processes of group `pgid` that still run (zombies left out, as in pid_running)."""
+    members = []
+    for entry in os.listdir("/proc"):
+        if not entry.isdigit():
+            continue
+        try:
+            with open(f"/proc/{entry}/stat") as f:
+                state, _ppid, pgrp = f.read().rsplit(")", 1)[1].split()[:3]
+        except (OSError, ValueError):  # gone while we looked
+            continue
+        if int(pgrp) == pgid and state != "Z":
+            members.append(int(entry))
+    return members
+
+
+def kill_group(pgid: int, timeout_s: float = 5.0) -> list[int]:
+    """SIGKILL every member of process group `pgid` and wait until none of them runs; what still
+    runs after timeout_s (a process stuck in the kernel). kill() only queues the signal: on a loaded
+    machine members of a group just killed were seen running for a while after it returned, and a
+    caller that promises "nothing left" must not return before they are gone."""
+    if not _send(os.killpg, pgid, signal.SIGKILL):
+        return []
+    deadline = time.monotonic() + timeout_s
+    while (left := group_members(pgid)) and time.monotonic() < deadline:
+        time.sleep(0.005)
+    return left
+
+
 def _send(send, pid: int, signum: int) -> bool:
     """`send(pid, signum)` (os.kill or os.killpg); False when the process is already gone."""
     try:
@@ -59,7 +88,7 @@ def ask_for_stacks(proc: subprocess.Popen, wait_s: float = 1.0) -> None:
 def stop_process_group(proc: subprocess.Popen, timeout_s: float = 10.0) -> int:
     """SIGINT a child started with start_new_session=True; if it has not exited within timeout_s,
     `ask_for_stacks`, then SIGKILL its group. Whatever of the group outlives the child is
-    SIGKILLed too. Its exit code."""
+    SIGKILLed too, and gone when this returns. Its exit code."""
     if proc.poll() is None:
         _send(os.killpg, proc.pid, signal.SIGINT)
         _send(os.killpg, proc.pid, signal.SIGCONT)  # a stopped (SIGSTOP) group acts on the SIGINT at once
@@ -69,5 +98,5 @@ def stop_process_group(proc: subprocess.Popen, timeout_s: float = 10.0) -> int:
             ask_for_stacks(proc)
             _send(os.killpg, proc.pid, signal.SIGKILL)
             proc.wait()
-    _send(os.killpg, proc.pid, signal.SIGKILL)  # members that outlived the leader (children ignoring SIGINT)
+    kill_group(proc.pid)  # members that outlived the leader (children ignoring SIGINT)
     return proc.returncode

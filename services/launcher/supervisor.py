@@ -12,7 +12,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from wolfnav.netutil import ask_for_stacks
+from wolfnav.netutil import ask_for_stacks, kill_group
 
 if TYPE_CHECKING:
     from wolfnav.launcher.graph import NodeSpec
@@ -151,8 +151,8 @@ class ServiceProcess:
         if self.proc is not None and self._group_open:
             self._group_open = False
             try:
-                os.killpg(self.proc.pid, signal.SIGKILL)
-            except (ProcessLookupError, PermissionError):  # the group is empty already
+                kill_group(self.proc.pid)
+            except PermissionError:  # the group id was taken by processes we may not signal
                 pass
 
     def signal(self, signum: int) -> None:

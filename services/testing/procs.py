@@ -7,12 +7,11 @@ from __future__ import annotations
 
 import atexit
 import os
-import signal
 import subprocess
 import sys
 
 from wolfnav.launcher.supervisor import stop_with_parent
-from wolfnav.netutil import free_port, stop_process_group, wait_port
+from wolfnav.netutil import free_port, kill_group, stop_process_group, wait_port
 
 # Every process spawn() started and nobody has stopped yet.
 LIVE: set[subprocess.Popen] = set()
@@ -62,10 +61,7 @@ def stop(proc: subprocess.Popen, timeout_s: float = 10.0) -> int:
 
 
 def kill(proc: subprocess.Popen) -> None:
-    try:
-        os.killpg(proc.pid, signal.SIGKILL)
-    except ProcessLookupError:
-        pass
+    kill_group(proc.pid)
     proc.wait()
     LIVE.discard(proc)
 
