@@ -307,25 +307,34 @@ class Controller:
         return ""
 
     def _take_plan(self, inp: Input) -> tuple[float, float] | None:
-        """Adopt a new path or goal (resetting progress); return the final goal or None."""
+        """Adopt a new path or goal; return the final goal or None.
+
+        A new goal starts afresh (progress, recoveries, stuck). A new path for the same goal does
+        not: the progress mark moves over to it (`ProgressMonitor.rebase`), a recovery under way runs
+        on, and the recovery count and stuck stay. A recovery asks for a replan, so a reset here made
+        every recovery end at the next step and its count never pass 1 (chaos run 27)."""
         path = inp.path if inp.path is not None and len(inp.path) >= 2 else None
         if self.follows_path:
             if path is None:
                 return None
             if self._path is None or not self._path.same(path):
+                xy = inp.pose[:2]
+                before = None if self._goals is None else self._goals.remaining_m(xy)
                 self._path = GlobalPath(path, self.config.path_resample_m)
                 self._goals = LocalGoals(self._path, self.config.local_goal_radius_m, self.config.pass_radius_m)
-                self._new_plan()
+                if before is not None:
+                    self._goals.update(xy)
+                    self.progress.rebase(self._goals.remaining_m(xy) - before)
         goal = inp.goal if inp.goal is not None else (tuple(path[-1]) if path is not None else None)
         if goal is None:
             return None
         goal = (float(goal[0]), float(goal[1]))
         if goal != self._goal:
             self._goal = goal
-            self._new_plan()
+            self._new_goal()
         return goal
 
-    def _new_plan(self) -> None:
+    def _new_goal(self) -> None:
         self.progress.reset()
         self._recoveries = 0
         self._stuck = False
@@ -350,27 +359,30 @@ class Controller:
     def _stuck_handling(self, inp: Input, goal) -> Output | None:
         """Recovering, stuck, or None to plan normally."""
         v0, w0 = inp.velocity
+        cfg = self.config
         if self.recovery.active:
             v, w = self.recovery.step(inp.stamp_s, inp.pose[2], v0, w0)
             if not self.recovery.active:
-                self.progress.reset()
-            return self._command(inp, Status.RECOVERING, v, w, "rotating in place after no progress", True)
-        if self._stuck:
-            return self._brake(inp, Status.STUCK, f"no progress after {self._recoveries} recoveries", True)
-        if self.progress.update(inp.stamp_s, self._remaining(inp, goal)):
-            cfg = self.config
+                self.progress.restart(inp.stamp_s)  # a new window, the mark kept
+            return self._command(inp, Status.RECOVERING, v, w, f"recovery {self._recoveries} of "
+                                 f"{cfg.max_recoveries}: rotating in place", True)
+        if self._stuck:  # until a new goal: no plan for this one changes what the recoveries found
+            return self._brake(inp, Status.STUCK, f"no progress after {self._recoveries} recoveries", False)
+        stalled = self.progress.update(inp.stamp_s, self._remaining(inp, goal))
+        if self.progress.progressed:  # ground covered past the best so far, never a plan arriving
+            self._recoveries = 0
+        if stalled:
             if self._recoveries >= cfg.max_recoveries:
                 self._stuck = True
-                return self._brake(inp, Status.STUCK, f"no progress after {self._recoveries} recoveries", True)
+                return self._brake(inp, Status.STUCK, f"no progress after {self._recoveries} recoveries", False)
             self._recoveries += 1
             s = inp.scan
             bearings = s.angle_min + s.angle_increment * np.arange(np.size(s.ranges))
             self.recovery.start(inp.stamp_s, inp.pose[2], free_side(bearings, np.asarray(s.ranges), s.range_max))
             v, w = self.recovery.step(inp.stamp_s, inp.pose[2], v0, w0)
-            why = f"less than {cfg.stuck_progress_m} m of progress in {cfg.stuck_window_s} s: recovery {self._recoveries}"
+            why = (f"less than {cfg.stuck_progress_m} m of progress in {cfg.stuck_window_s} s: recovery "
+                   f"{self._recoveries} of {cfg.max_recoveries}")
             return self._command(inp, Status.RECOVERING, v, w, why, True)
-        if self.progress.progressed:
-            self._recoveries = 0
         return None
 
     def _brake(self, inp: Input, status: Status, reason: str, replan: bool = False,

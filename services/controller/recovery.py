@@ -2,13 +2,21 @@
 
 Rules:
 - Progress is the fall of the remaining distance to the goal (along the key nodes for idwa,
-  straight for dwa). When it has not fallen by `stuck_progress_m` within `stuck_window_s` of
-  stamps, the robot is stuck.
-- Recovery: brake, then rotate in place toward the side the scan shows more free (Table 4 has
+  straight for dwa), measured at the odometry pose: a ratchet that moves only when the remaining
+  distance falls `stuck_progress_m` below its last mark. When it has not moved within
+  `stuck_window_s` of stamps, the robot is stuck. What the controller commands, or whether the
+  planner answers, does not count: only ground covered toward the goal.
+- A new plan for the same goal does not restart the window: the mark is carried over to the new
+  path (`rebase`: shifted by the difference of the two paths' remaining distances at the pose), so
+  the robot stays as far behind its best as it was. A plan that the recovery itself asked for, and
+  that changes nothing on the ground, so changes nothing here.
+- Recovery: brake and rotate in place toward the side the scan shows more free (Table 4 has
   v_min = 0, so no backing off), until turned `recovery_turn_rad` or `recovery_timeout_s` passes.
   The output asks the planner to replan from here while recovering.
+- After a recovery the window starts again from its end, with the mark kept (`restart`): only
+  progress past the best before the recovery resets the recovery count.
 - After `max_recoveries` recoveries without progress in between, the controller reports `stuck`
-  and holds still (braking) until a new plan or goal arrives.
+  and holds still (braking) until a new goal.
 """
 from __future__ import annotations
 
@@ -22,6 +30,8 @@ from wolfnav.world.robot import RobotLimits
 
 
 class ProgressMonitor:
+    """The ratchet on the remaining distance: `update` says when it has not moved for `window_s`."""
+
     def __init__(self, window_s: float, progress_m: float):
         self.window_s = window_s
         self.progress_m = progress_m
@@ -34,11 +44,24 @@ class ProgressMonitor:
     def update(self, stamp_s: float, remaining_m: float) -> bool:
         """Record one step; True when no progress was made over the window."""
         if self._anchor is None or remaining_m <= self._anchor[1] - self.progress_m or stamp_s < self._anchor[0]:
-            self.progressed = self._anchor is not None
+            self.progressed = self._anchor is not None and stamp_s >= self._anchor[0]
             self._anchor = (stamp_s, remaining_m)
             return False
         self.progressed = False
         return stamp_s - self._anchor[0] >= self.window_s
+
+    def rebase(self, shift_m: float) -> None:
+        """A new path: its remaining distance at the pose is shift_m more than the old one's. The mark
+        moves with it and its time stays, so that a plan arriving is no progress."""
+        if self._anchor is not None:
+            self._anchor = (self._anchor[0], self._anchor[1] + shift_m)
+
+    def restart(self, stamp_s: float) -> None:
+        """A fresh window from stamp_s (a recovery has ended), the mark kept: to count as progress the
+        robot must still get stuck_progress_m past its best before the recovery."""
+        if self._anchor is not None:
+            self._anchor = (stamp_s, self._anchor[1])
+        self.progressed = False
 
 
 def free_side(bearings: np.ndarray, ranges: np.ndarray, range_max_m: float) -> float:

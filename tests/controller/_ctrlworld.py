@@ -80,10 +80,13 @@ def step_base(pose, vel, cmd, lim: RobotLimits, dt: float):
     return (x, y, th + w * dt), (v, w)
 
 
-def simulate(ctrl, world: World, start, goal, path=None, seconds=20.0, vel=(0.0, 0.0)):
-    """Closed loop at the control period; returns (poses, outputs); pose k is at time k·dt (movers)."""
+def simulate(ctrl, world: World, start, goal, path=None, seconds=20.0, vel=(0.0, 0.0), replan=None):
+    """Closed loop at the control period; returns (poses, outputs); pose k is at time k·dt (movers).
+
+    replan(pose, n): the planner's answer to the n-th replan request (n = 1, 2, ...), made from the
+    pose of the request; the next step has it as its path (None: the path stays)."""
     lim, dt = ctrl.config.limits, ctrl.config.control_period_s
-    pose, poses, outs = tuple(map(float, start)), [], []
+    pose, poses, outs, asked = tuple(map(float, start)), [], [], 0
     for k in range(int(round(seconds / dt))):
         t = k * dt
         out = ctrl.step(Input(t, pose, vel, world.at(t).scan(pose, t), goal, path))
@@ -91,6 +94,9 @@ def simulate(ctrl, world: World, start, goal, path=None, seconds=20.0, vel=(0.0,
         outs.append(out)
         if out.status == "goal_reached":
             break
+        if replan is not None and out.replan_requested:
+            asked += 1
+            path = replan(pose, asked) or path
         pose, vel = step_base(pose, vel, (out.v, out.w), lim, dt)
     poses.append(pose)
     return np.asarray(poses), outs

@@ -220,6 +220,61 @@ def test_stuck_triggers_rotation_and_replan_request():
     assert world.clearance(poses[:, :2], R).min() > 0.0
 
 
+# A cup the robot faces from inside, 0.046 m off its bottom (inside the 0.05 m safety margin, where
+# chaos run 27 stopped off a wall), the goal beyond. The planner's map lacks the cup: every replan is
+# the straight route again, from the pose of the request, its middle node a little different each
+# time (another GSGWO seed). Before: the plan answering each recovery's request reset the count and
+# ended the rotation at the next step; "ok, best of 21 admissible" at v = 0 and "recovery 1" every
+# 5 s for as long as the run lasted.
+CUP = World(walls=[((1.0, -0.6), (1.0, 0.6)), ((1.0, 0.6), (-0.6, 0.6)), ((1.0, -0.6), (-0.6, -0.6))])
+CUP_START = (1.0 - R - 0.046, 0.0, 0.0)
+
+
+def cup_replan(pose, n):
+    return [(pose[0], pose[1]), (2.0, 0.02 * (n % 3) - 0.02), (3.0, 0.0)]
+
+
+def recovery_starts(outs) -> list[tuple[int, int]]:
+    """(step, recovery number) of every recovery started."""
+    return [(k, int(o.reason.split("recovery ")[1].split()[0])) for k, o in enumerate(outs)
+            if o.status == Status.RECOVERING and "progress in" in o.reason]
+
+
+def test_recoveries_asking_for_new_plans_still_escalate_to_stuck():
+    ctrl = make_controller("idwa")
+    cfg = ctrl.config
+    poses, outs = simulate(ctrl, CUP, CUP_START, (3.0, 0.0), cup_replan(CUP_START, 0), seconds=60.0,
+                           replan=cup_replan)
+    starts = recovery_starts(outs)
+    assert [n for _, n in starts] == list(range(1, cfg.max_recoveries + 1))
+    for k, _ in starts:  # each ran to its end: braked, then turned in place, not cut off by the plan it asked for
+        run = next((i for i, o in enumerate(outs[k:]) if o.status != Status.RECOVERING), len(outs) - k)
+        assert run >= 20
+        turned = np.sum(np.abs(np.diff(np.unwrap(poses[k:k + run + 1, 2]))))
+        assert turned >= cfg.recovery_turn_rad - 0.05
+    stuck = [o.status == Status.STUCK for o in outs].index(True)
+    assert stuck * cfg.control_period_s < 45.0  # 5 s windows and three turns, not forever
+    assert all(o.status == Status.STUCK for o in outs[stuck:])  # new plans (one per request) do not lift it
+    assert all(not o.replan_requested for o in outs[stuck:])
+    assert outs[-1].v == 0.0 and outs[-1].w == 0.0
+    assert np.ptp(poses[stuck + 30:, :2], axis=0).max() < 1e-9  # halted there
+    assert CUP.clearance(poses[:, :2], R).min() > 0.04  # no contact, never nearer than it started (slack aside)
+
+
+def test_a_new_plan_is_no_progress_but_ground_covered_is():
+    from wolfnav.controller.recovery import ProgressMonitor
+    pm = ProgressMonitor(5.0, 0.1)
+    assert not pm.update(0.0, 10.0)
+    assert not pm.update(4.0, 9.95)
+    pm.rebase(-3.0)  # a shorter route from the same pose: no progress, the clock runs on
+    assert not pm.progressed and pm.update(5.0, 6.95)  # 5 s since the mark, 0.05 m past it
+    pm.restart(5.0)  # after a recovery: a new window, the best kept
+    assert not pm.update(9.0, 7.5)  # worse than before the recovery
+    assert pm.update(10.0, 6.95) and not pm.progressed
+    pm.restart(10.0)
+    assert not pm.update(11.0, 6.8) and pm.progressed  # 0.1 m past the best: progress
+
+
 def test_same_inputs_same_outputs():
     world = World(discs=[(1.5, 0.2, 0.4), (2.5, -0.8, 0.3)])
     a = step_once("idwa", world, (0, 0, 0.1), (0.6, 0.1), (5, 0), [(0, 0), (2, -1), (5, 0)], t=1.0)
