@@ -365,16 +365,19 @@ class Controller:
             if not self.recovery.active:
                 self.progress.restart(inp.stamp_s)  # a new window, the mark kept
             return self._command(inp, Status.RECOVERING, v, w, f"recovery {self._recoveries} of "
-                                 f"{cfg.max_recoveries}: rotating in place", True)
+                                 f"{cfg.max_recoveries}: braking, then rotating in place", True,
+                                 keep_curvature=True)
         if self._stuck:  # until a new goal: no plan for this one changes what the recoveries found
-            return self._brake(inp, Status.STUCK, f"no progress after {self._recoveries} recoveries", False)
+            return self._brake(inp, Status.STUCK, f"no progress after {self._recoveries} recoveries", False,
+                               keep_curvature=True)
         stalled = self.progress.update(inp.stamp_s, self._remaining(inp, goal))
         if self.progress.progressed:  # ground covered past the best so far, never a plan arriving
             self._recoveries = 0
         if stalled:
             if self._recoveries >= cfg.max_recoveries:
                 self._stuck = True
-                return self._brake(inp, Status.STUCK, f"no progress after {self._recoveries} recoveries", False)
+                return self._brake(inp, Status.STUCK, f"no progress after {self._recoveries} recoveries", False,
+                                   keep_curvature=True)
             self._recoveries += 1
             s = inp.scan
             bearings = s.angle_min + s.angle_increment * np.arange(np.size(s.ranges))
@@ -382,7 +385,7 @@ class Controller:
             v, w = self.recovery.step(inp.stamp_s, inp.pose[2], v0, w0)
             why = (f"less than {cfg.stuck_progress_m} m of progress in {cfg.stuck_window_s} s: recovery "
                    f"{self._recoveries} of {cfg.max_recoveries}")
-            return self._command(inp, Status.RECOVERING, v, w, why, True)
+            return self._command(inp, Status.RECOVERING, v, w, why, True, keep_curvature=True)
         return None
 
     def _brake(self, inp: Input, status: Status, reason: str, replan: bool = False,

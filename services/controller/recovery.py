@@ -10,9 +10,10 @@ Rules:
   path (`rebase`: shifted by the difference of the two paths' remaining distances at the pose), so
   the robot stays as far behind its best as it was. A plan that the recovery itself asked for, and
   that changes nothing on the ground, so changes nothing here.
-- Recovery: brake and rotate in place toward the side the scan shows more free (Table 4 has
-  v_min = 0, so no backing off), until turned `recovery_turn_rad` or `recovery_timeout_s` passes.
-  The output asks the planner to replan from here while recovering.
+- Recovery: brake along the current arc (the one the last step found free) to a halt, then rotate
+  in place toward the side the scan shows more free (Table 4 has v_min = 0, so no backing off),
+  until turned `recovery_turn_rad` or `recovery_timeout_s` passes. A rotation in place cannot bring a
+  disc nearer anything. The output asks the planner to replan from here while recovering.
 - After a recovery the window starts again from its end, with the mark kept (`restart`): only
   progress past the best before the recovery resets the recovery count.
 - After `max_recoveries` recoveries without progress in between, the controller reports `stuck`
@@ -73,7 +74,7 @@ def free_side(bearings: np.ndarray, ranges: np.ndarray, range_max_m: float) -> f
 
 
 class RotateRecovery:
-    """Rotate in place by a fixed angle, within the window limits."""
+    """Brake to a halt along the current arc, then rotate in place by a fixed angle, within the window limits."""
 
     def __init__(self, lim: RobotLimits, dt: float, turn_rad: float, timeout_s: float):
         self.lim, self.dt, self.turn_rad, self.timeout_s = lim, dt, turn_rad, timeout_s
@@ -82,14 +83,21 @@ class RotateRecovery:
     def start(self, stamp_s: float, heading: float, direction: float) -> None:
         self.active = True
         self._t0, self._last_heading, self._turned, self._dir = stamp_s, heading, 0.0, direction
+        self._halted = False
 
     def step(self, stamp_s: float, heading: float, v: float, w: float) -> tuple[float, float]:
         """The next command; clears `active` when done."""
-        self._turned += abs(math.remainder(heading - self._last_heading, 2.0 * math.pi))
+        if self._halted:  # only the turn in place counts, not the arc braked along
+            self._turned += abs(math.remainder(heading - self._last_heading, 2.0 * math.pi))
         self._last_heading = heading
         if self._turned >= self.turn_rad or stamp_s - self._t0 >= self.timeout_s:
             self.active = False
-            return brake_command(v, w, self.lim, self.dt)
+            return brake_command(v, w, self.lim, self.dt, keep_curvature=True)
+        if not self._halted and v > self.lim.max_decel_mps2 * self.dt + 1e-9:
+            # still rolling: the arc the last step found free is the one to stop on; turning while
+            # rolling would bend the path somewhere no step has checked
+            return brake_command(v, w, self.lim, self.dt, keep_curvature=True)
+        self._halted = True
         v_cmd, _ = brake_command(v, w, self.lim, self.dt)
         w_target = self._dir * self.lim.max_yaw_rate_rps
         step = (self.lim.max_yaw_accel_rps2 if abs(w_target) > abs(w) else self.lim.max_yaw_decel_rps2) * self.dt

@@ -261,6 +261,32 @@ def test_recoveries_asking_for_new_plans_still_escalate_to_stuck():
     assert CUP.clearance(poses[:, :2], R).min() > 0.04  # no contact, never nearer than it started (slack aside)
 
 
+def test_a_recovery_started_at_speed_halts_on_its_arc_before_it_turns():
+    # stalled while still rolling (an orbit round a disc at 0.8 m/s): turning while braking would bend
+    # the path somewhere no step has checked; the arc the last step chose is the one to stop on
+    from _ctrlworld import step_base
+    from wolfnav.controller.recovery import RotateRecovery
+    rec = RotateRecovery(LIM, 0.1, math.pi / 2, 8.0)
+    pose, vel = (0.0, 0.0, 0.0), (0.8, 0.2)
+    rec.start(0.0, 0.0, -1.0)  # the freer side is to the right, against the arc
+    poses, vels = [pose], [vel]
+    for k in range(100):
+        cmd = rec.step(0.1 * k, pose[2], *vel)
+        if not rec.active:
+            break
+        pose, vel = step_base(pose, vel, cmd, LIM, 0.1)
+        poses.append(pose)
+        vels.append(vel)
+    vels = np.array(vels)
+    rolling = np.flatnonzero(vels[:, 0] > 1e-9)
+    assert np.allclose(vels[rolling, 1] / vels[rolling, 0], 0.25)  # ω/v kept: the same arc down to the halt
+    halt = rolling[-1] + 1
+    assert halt * 0.1 == pytest.approx(0.8 / LIM.max_decel_mps2, abs=0.11)
+    assert np.all(vels[halt:, 0] == 0.0) and vels[halt:, 1].min() < -0.5  # then in place, to the right
+    turned = np.sum(np.abs(np.diff(np.unwrap(np.array(poses)[halt:, 2]))))
+    assert turned >= math.pi / 2 - 0.05
+
+
 def test_a_new_plan_is_no_progress_but_ground_covered_is():
     from wolfnav.controller.recovery import ProgressMonitor
     pm = ProgressMonitor(5.0, 0.1)
