@@ -212,12 +212,16 @@ def free_length(clearance: np.ndarray, v: np.ndarray, dt: float, margin_m: float
     clearance (N, T + 1) is the surface clearance per pose. A pose is a contact when it is within
     margin_m and nearer than the current pose, so that a robot already inside the margin may still
     turn in place or move away; slack_m lets it, inside the margin, also pass along something that
-    much nearer than now (a doorway's jamb), but never within floor_m. The free length stops at the
-    last pose before the contact.
+    much nearer than now (a doorway's jamb), but never within floor_m. A robot already within floor_m
+    (braked to a halt there, or put there) may not come any nearer, but may still move away or keep
+    its distance: "never within floor_m" alone left it only turning in place, every pose of a move
+    off being within floor_m too, and it stood there with "ok" at v = 0 (chaos run 27, 0.046 m off a
+    wall; 0.045 m off a disc of paper-s1). The free length stops at the last pose before the contact.
     with_index: also the index (N,) of the last pose before the contact (T when there is none).
     """
-    later = clearance[:, 1:]
-    hit = (later <= margin_m) & ((later < clearance[:, :1] - max(slack_m, 1e-9)) | (later <= floor_m))
+    now, later = clearance[:, :1], clearance[:, 1:]
+    nearer = later < now - 1e-9
+    hit = (later <= margin_m) & ((later < now - max(slack_m, 1e-9)) | ((later <= floor_m) & nearer))
     first = np.argmax(hit, axis=1)
     any_hit = hit.any(axis=1)
     free = np.where(any_hit, np.abs(v) * dt * first, np.inf)

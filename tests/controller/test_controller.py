@@ -47,6 +47,31 @@ def test_braking_admissibility_formula_24():
     assert window.admissible(v, w, free, LIM).tolist() == [True, False, True]
 
 
+def test_contact_rule_inside_the_margin_and_within_the_floor():
+    # clearance per pose (now, then 3 steps); margin 0.1, slack 0.03, floor 0.05
+    clr = np.array([
+        [0.08, 0.07, 0.06, 0.055],  # along a jamb, within the slack: free
+        [0.08, 0.07, 0.05, 0.04],  # into the floor: a contact at the second step
+        [0.046, 0.047, 0.049, 0.052],  # within the floor already, moving off: free
+        [0.046, 0.046, 0.046, 0.046],  # within the floor, keeping its distance (turning in place): free
+        [0.046, 0.047, 0.045, 0.06],  # within the floor, nearer than now: a contact
+    ])
+    free, idx = window.free_length(clr, np.full(5, 0.1), 0.1, 0.1, with_index=True, slack_m=0.03, floor_m=0.05)
+    assert free.tolist() == pytest.approx([np.inf, 0.01, np.inf, np.inf, 0.01])
+    assert idx.tolist() == [3, 1, 3, 3, 1]
+
+
+def test_halted_within_the_safety_margin_it_drives_off():
+    # 0.046 m off a wall, inside the 0.05 m margin (chaos run 27, braked to a halt there), facing
+    # along it: before, every pose of a move off was "within the floor", only turning in place was
+    # admissible and the robot stood with "ok" at v = 0
+    world = World(walls=[((-3.0, 0.0), (3.0, 0.0))])
+    pose = (0.0, R + 0.046, math.radians(30))
+    out = step_once("idwa", world, pose, (0.0, 0.0), (3.0, 1.0), [(0.0, R + 0.046), (3.0, 1.0)])
+    assert out.status == Status.OK and out.v > 0.0
+    assert out.candidates.admissible[out.candidates.v > 0].any()
+
+
 def test_distance_field_matches_brute_force():
     rng = np.random.default_rng(1)
     pts = rng.uniform(-3, 3, (300, 2))

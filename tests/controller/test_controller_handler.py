@@ -350,3 +350,47 @@ def test_lockstep_after_one_plan_timeout_no_scan_is_held_until_a_new_goal_or_pla
     assert outputs(h.handle("scan", scan_at(h, 0.7)))["controller/status"].status == "no_plan"
     h.handle("goal_pose", m.pose_stamped(0.75, 3.5, 3.0))  # another new goal: worth one wait again
     assert h.handle("scan", scan_at(h, 0.8)) == [] and h.waiting_plan is not None
+
+
+# -- a robot halted inside the safety margin, with the planner's replans ---------------------------
+
+def test_halted_0_046_m_off_a_disc_with_the_planners_replans_it_drives_off_and_reaches_the_goal():
+    """paper-s1 with the robot put 0.046 m off the disc at (5, 5), facing it (chaos run 27 halted
+    0.046 m off a wall): sim2d, this handler and the planner handler in one loop, each replan the
+    planner's answer to the request as a plan message. With recoveries no longer cut short by the
+    plan they ask for but moves off the disc still inadmissible within the margin, it turned in place
+    round and round and ended stuck at 30.5 s."""
+    import dataclasses
+    from wolfnav.mapserver.handler import map_messages
+    from wolfnav.planner.core import get_planner
+    from wolfnav.planner.handler import PlannerHandler
+    c, r = np.array([5.0, 5.0]), 1.0 + 0.2 + 0.046
+    start = tuple(c - r * np.array([math.cos(math.pi / 4), math.sin(math.pi / 4)]))
+    sc = dataclasses.replace(SCENARIO, robot=dataclasses.replace(SCENARIO.robot, start=start,
+                                                                 start_heading_rad=math.pi / 4))
+    sim = Sim(sc, seed=27)
+    ctrl = ControllerHandler(make_controller("idwa", ControllerConfig()))
+    planner = PlannerHandler(get_planner("gsgwo", robot_radius_m=0.2), seed=27)
+    bus = [("map", map_messages(rasterize(sc))[0][1]), ("goal_pose", m.pose_stamped(0.0, *GOAL))]
+    statuses, clearance = [], []
+    for k in range(3000):  # 60 s: odom at 50 Hz, scan at 10 Hz, each odom(t) before scan(t)
+        if sim.reached_goal():
+            break
+        bus.append(("odom", odom_msg(sim.t, sim.pose, sim.velocity)))
+        if k % 5 == 0:
+            bus.append(("scan", scan_msg(sim, sim.t)))
+        while bus:
+            key, msg = bus.pop(0)
+            if key != "plan":
+                bus += planner.handle(key, msg)
+            for out_key, out_msg in ctrl.handle(key, msg):
+                if out_key == "cmd_vel":
+                    sim.set_command(out_msg.twist.linear.x, out_msg.twist.angular.z)
+                elif out_key == "controller/status":
+                    statuses.append(out_msg.status)
+                    bus += planner.handle(out_key, out_msg)
+        sim.advance(0.02)
+        clearance.append(sim.clearance_m())
+    assert sim.reached_goal() and not sim.collisions
+    assert "stuck" not in statuses
+    assert min(clearance) > 0.04
