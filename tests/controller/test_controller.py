@@ -47,6 +47,31 @@ def test_braking_admissibility_formula_24():
     assert window.admissible(v, w, free, LIM).tolist() == [True, False, True]
 
 
+def test_contact_rule_inside_the_margin_and_within_the_floor():
+    # clearance per pose (now, then 3 steps); margin 0.1, slack 0.03, floor 0.05
+    clr = np.array([
+        [0.08, 0.07, 0.06, 0.055],  # along a jamb, within the slack: free
+        [0.08, 0.07, 0.05, 0.04],  # into the floor: a contact at the second step
+        [0.046, 0.047, 0.049, 0.052],  # within the floor already, moving off: free
+        [0.046, 0.046, 0.046, 0.046],  # within the floor, keeping its distance (turning in place): free
+        [0.046, 0.047, 0.045, 0.06],  # within the floor, nearer than now: a contact
+    ])
+    free, idx = window.free_length(clr, np.full(5, 0.1), 0.1, 0.1, with_index=True, slack_m=0.03, floor_m=0.05)
+    assert free.tolist() == pytest.approx([np.inf, 0.01, np.inf, np.inf, 0.01])
+    assert idx.tolist() == [3, 1, 3, 3, 1]
+
+
+def test_halted_within_the_safety_margin_it_drives_off():
+    # 0.046 m off a wall, inside the 0.05 m margin (chaos run 27, braked to a halt there), facing
+    # along it: before, every pose of a move off was "within the floor", only turning in place was
+    # admissible and the robot stood with "ok" at v = 0
+    world = World(walls=[((-3.0, 0.0), (3.0, 0.0))])
+    pose = (0.0, R + 0.046, math.radians(30))
+    out = step_once("idwa", world, pose, (0.0, 0.0), (3.0, 1.0), [(0.0, R + 0.046), (3.0, 1.0)])
+    assert out.status == Status.OK and out.v > 0.0
+    assert out.candidates.admissible[out.candidates.v > 0].any()
+
+
 def test_distance_field_matches_brute_force():
     rng = np.random.default_rng(1)
     pts = rng.uniform(-3, 3, (300, 2))
@@ -218,6 +243,87 @@ def test_stuck_triggers_rotation_and_replan_request():
     first = statuses.index(Status.RECOVERING)
     assert outs[first].replan_requested and outs[first].v <= 0.04 + 1e-9
     assert world.clearance(poses[:, :2], R).min() > 0.0
+
+
+# A cup the robot faces from inside, 0.046 m off its bottom (inside the 0.05 m safety margin, where
+# chaos run 27 stopped off a wall), the goal beyond. The planner's map lacks the cup: every replan is
+# the straight route again, from the pose of the request, its middle node a little different each
+# time (another GSGWO seed). Before: the plan answering each recovery's request reset the count and
+# ended the rotation at the next step; "ok, best of 21 admissible" at v = 0 and "recovery 1" every
+# 5 s for as long as the run lasted.
+CUP = World(walls=[((1.0, -0.6), (1.0, 0.6)), ((1.0, 0.6), (-0.6, 0.6)), ((1.0, -0.6), (-0.6, -0.6))])
+CUP_START = (1.0 - R - 0.046, 0.0, 0.0)
+
+
+def cup_replan(pose, n):
+    return [(pose[0], pose[1]), (2.0, 0.02 * (n % 3) - 0.02), (3.0, 0.0)]
+
+
+def recovery_starts(outs) -> list[tuple[int, int]]:
+    """(step, recovery number) of every recovery started."""
+    return [(k, int(o.reason.split("recovery ")[1].split()[0])) for k, o in enumerate(outs)
+            if o.status == Status.RECOVERING and "progress in" in o.reason]
+
+
+def test_recoveries_asking_for_new_plans_still_escalate_to_stuck():
+    ctrl = make_controller("idwa")
+    cfg = ctrl.config
+    poses, outs = simulate(ctrl, CUP, CUP_START, (3.0, 0.0), cup_replan(CUP_START, 0), seconds=60.0,
+                           replan=cup_replan)
+    starts = recovery_starts(outs)
+    assert [n for _, n in starts] == list(range(1, cfg.max_recoveries + 1))
+    for k, _ in starts:  # each ran to its end: braked, then turned in place, not cut off by the plan it asked for
+        run = next((i for i, o in enumerate(outs[k:]) if o.status != Status.RECOVERING), len(outs) - k)
+        assert run >= 20
+        turned = np.sum(np.abs(np.diff(np.unwrap(poses[k:k + run + 1, 2]))))
+        assert turned >= cfg.recovery_turn_rad - 0.05
+    stuck = [o.status == Status.STUCK for o in outs].index(True)
+    assert stuck * cfg.control_period_s < 45.0  # 5 s windows and three turns, not forever
+    assert all(o.status == Status.STUCK for o in outs[stuck:])  # new plans (one per request) do not lift it
+    assert all(not o.replan_requested for o in outs[stuck:])
+    assert outs[-1].v == 0.0 and outs[-1].w == 0.0
+    assert np.ptp(poses[stuck + 30:, :2], axis=0).max() < 1e-9  # halted there
+    assert CUP.clearance(poses[:, :2], R).min() > 0.04  # no contact, never nearer than it started (slack aside)
+
+
+def test_a_recovery_started_at_speed_halts_on_its_arc_before_it_turns():
+    # stalled while still rolling (an orbit round a disc at 0.8 m/s): turning while braking would bend
+    # the path somewhere no step has checked; the arc the last step chose is the one to stop on
+    from _ctrlworld import step_base
+    from wolfnav.controller.recovery import RotateRecovery
+    rec = RotateRecovery(LIM, 0.1, math.pi / 2, 8.0)
+    pose, vel = (0.0, 0.0, 0.0), (0.8, 0.2)
+    rec.start(0.0, 0.0, -1.0)  # the freer side is to the right, against the arc
+    poses, vels = [pose], [vel]
+    for k in range(100):
+        cmd = rec.step(0.1 * k, pose[2], *vel)
+        if not rec.active:
+            break
+        pose, vel = step_base(pose, vel, cmd, LIM, 0.1)
+        poses.append(pose)
+        vels.append(vel)
+    vels = np.array(vels)
+    rolling = np.flatnonzero(vels[:, 0] > 1e-9)
+    assert np.allclose(vels[rolling, 1] / vels[rolling, 0], 0.25)  # ω/v kept: the same arc down to the halt
+    halt = rolling[-1] + 1
+    assert halt * 0.1 == pytest.approx(0.8 / LIM.max_decel_mps2, abs=0.11)
+    assert np.all(vels[halt:, 0] == 0.0) and vels[halt:, 1].min() < -0.5  # then in place, to the right
+    turned = np.sum(np.abs(np.diff(np.unwrap(np.array(poses)[halt:, 2]))))
+    assert turned >= math.pi / 2 - 0.05
+
+
+def test_a_new_plan_is_no_progress_but_ground_covered_is():
+    from wolfnav.controller.recovery import ProgressMonitor
+    pm = ProgressMonitor(5.0, 0.1)
+    assert not pm.update(0.0, 10.0)
+    assert not pm.update(4.0, 9.95)
+    pm.rebase(-3.0)  # a shorter route from the same pose: no progress, the clock runs on
+    assert not pm.progressed and pm.update(5.0, 6.95)  # 5 s since the mark, 0.05 m past it
+    pm.restart(5.0)  # after a recovery: a new window, the best kept
+    assert not pm.update(9.0, 7.5)  # worse than before the recovery
+    assert pm.update(10.0, 6.95) and not pm.progressed
+    pm.restart(10.0)
+    assert not pm.update(11.0, 6.8) and pm.progressed  # 0.1 m past the best: progress
 
 
 def test_same_inputs_same_outputs():
