@@ -314,7 +314,8 @@ class Controller:
                 return None
             if self._path is None or not self._path.same(path):
                 self._path = GlobalPath(path, self.config.path_resample_m)
-                self._goals = LocalGoals(self._path, self.config.local_goal_radius_m, self.config.pass_radius_m)
+                self._goals = LocalGoals(self._path, self.config.local_goal_radius_m, self.config.pass_radius_m,
+                                         inp.pose[:2])  # the node after the robot's place on it
                 self._new_plan()
         goal = inp.goal if inp.goal is not None else (tuple(path[-1]) if path is not None else None)
         if goal is None:

@@ -1,7 +1,9 @@
 """Fusion of the global path with the local controller (Sec. 6): key nodes as successive local
 goals, a densely resampled path for the offset term, and the goal checker.
 
-The key nodes P1 … Pn+1 of the global path are the local goals G1 … Gn in turn. The robot switches
+The key nodes P1 … Pn+1 of the global path are the local goals G1 … Gn in turn, starting with the
+node after the robot's projection on the path when the path is adopted (node 1 for a path that
+starts at the pose; further on for one taken on mid-run, e.g. after a restart). The robot switches
 to the next one when it comes within `local_goal_radius_m`, or when it has passed the node along
 the path (its projection on the segment into the node lies beyond the node) while within
 `pass_radius_m` of it. Nothing stops at a switch: the velocity and heading carry on into the next
@@ -50,11 +52,30 @@ class GlobalPath:
 class LocalGoals:
     """Which key node of the path is the current local goal (Sec. 6)."""
 
-    def __init__(self, path: GlobalPath, switch_radius_m: float, pass_radius_m: float):
+    def __init__(self, path: GlobalPath, switch_radius_m: float, pass_radius_m: float, xy=None):
+        """xy: where the robot is when it adopts the path. The first local goal is then the key
+        node after the robot's projection on the path, not node 1: a path taken on mid-run (a
+        restarted controller's latched plan) may start far behind the robot (chaos run 41 took a
+        node 5.9 m back and looped round the map). A path that starts at the pose gives node 1."""
         self.path = path
         self.switch_radius_m = switch_radius_m
         self.pass_radius_m = pass_radius_m
         self.index = min(1, path.nodes.shape[0] - 1)  # node 0 is the start
+        if xy is not None:
+            self.index = self.after_projection(xy)
+
+    def after_projection(self, xy) -> int:
+        """The key node ending the segment that holds the point of the path nearest xy (on a tie,
+        the later segment: a robot standing on node i is past it)."""
+        nodes = self.path.nodes
+        if nodes.shape[0] < 2:
+            return 0
+        a, seg = nodes[:-1], np.diff(nodes, axis=0)
+        p = np.asarray(xy, dtype=float)
+        length2 = np.einsum("ij,ij->i", seg, seg)
+        t = np.clip(np.einsum("ij,ij->i", p - a, seg) / np.where(length2 > 0, length2, 1.0), 0.0, 1.0)
+        d = np.hypot(*(a + t[:, None] * seg - p).T)
+        return int(np.flatnonzero(d <= d.min() + 1e-9)[-1]) + 1
 
     def update(self, xy) -> int:
         """Advance past every node already reached or passed; return the current index."""

@@ -164,6 +164,29 @@ def test_resampled_path_distance():
 
 # -- fusion (Sec. 6) ---------------------------------------------------------------------------
 
+# Chaos run 41's plan 1 (from the recording, sim 0.0 s): the launcher restarted the controller at 8.8 s,
+# and its first step at 11.0 s had the robot at (5.43, 7.37) with this plan latched.
+RUN41_PLAN1 = [(0.0, 0.0), (1.6595204372344161, 2.814209671112758), (3.9488785268543856, 5.849694797358757),
+               (6.225039788712575, 8.081124114928649), (10.0, 10.0)]
+
+
+def test_local_goals_start_after_the_robot_projection_on_a_path_taken_on_mid_run():
+    # Starting at node 1, the restarted controller of run 41 steered for a node 5.9 m behind it and
+    # looped round the map for 17 s. The first local goal is the node after the nearest path point.
+    path = GlobalPath(RUN41_PLAN1, 0.05)
+    goals = LocalGoals(path, 0.5, 1.5, (5.43, 7.37))
+    assert goals.update((5.43, 7.37)) == 3
+    assert goals.remaining_m((5.43, 7.37)) == pytest.approx(5.30, abs=0.05)
+    assert LocalGoals(path, 0.5, 1.5, (0.0, 0.0)).update((0.0, 0.0)) == 1  # a plan from the pose: node 1
+    assert LocalGoals(path, 0.5, 1.5, (0.3, -0.1)).update((0.3, -0.1)) == 1
+    assert LocalGoals(path, 0.5, 1.5, (3.9488785268543856, 5.849694797358757)).index == 3  # on node 2: past it
+    assert LocalGoals(path, 0.5, 1.5, (12.0, 11.0)).index == 4  # beyond the goal: the goal
+    # the controller adopting it mid-run: local goal node 3
+    out = step_once("idwa", World(), (5.43, 7.37, 0.796), (0.62, 0.0), None, RUN41_PLAN1, t=11.0)
+    assert out.local_goal == pytest.approx(RUN41_PLAN1[3])
+
+
+
 def test_local_goal_switching_by_radius_and_by_passing():
     goals = LocalGoals(GlobalPath([(0, 0), (2, 0), (2, 2), (4, 2)], 0.05), 0.5, 1.5)
     assert goals.update((1.0, 0.0)) == 1
