@@ -105,6 +105,9 @@ class Controller:
         self.progress = ProgressMonitor(config.stuck_window_s, config.stuck_progress_m)
         self.recovery = RotateRecovery(config.limits, config.control_period_s,
                                        config.recovery_turn_rad, config.recovery_timeout_s)
+        self._last_command: tuple[float, float] | None = None  # (v, ω) of the last output
+        self._brake_from: tuple[float, float, float] | None = None  # committed brake: t_b, v_b, k_b
+        self._braking = False  # this step gave the committed brake
         self.reset()
 
     def reset(self) -> None:
@@ -118,10 +121,20 @@ class Controller:
         self.recovery.active = False
         if self.tracker is not None:
             self.tracker.reset()
+        self._last_command = self._brake_from = None
 
     # -- one step ---------------------------------------------------------------------------
 
     def step(self, inp: Input) -> Output:
+        """One control step. Keeps the command it gives: a no-admissible brake brakes from it."""
+        self._braking = False
+        out = self._step(inp)
+        if not self._braking:
+            self._brake_from = None  # anything but the committed brake ends it
+        self._last_command = (out.v, out.w)
+        return out
+
+    def _step(self, inp: Input) -> Output:
         cfg = self.config
         stale = self._staleness(inp)
         if stale:
@@ -271,7 +284,7 @@ class Controller:
             why = (f"none of {v.size} candidates can halt before the static points and outside the movers' "
                    f"swept areas: braking" if cfg.braking_admissibility and moving else
                    f"none of {v.size} candidates is admissible (contact within {cfg.horizon_s} s or braking limit (24))")
-            out = self._brake(inp, Status.NO_ADMISSIBLE, why, keep_curvature=True)
+            out = self._committed_brake(inp, why)
             out.candidates, out.xi, out.local_goal, out.moving = cand, xi, tuple(map(float, target)), moving
             return out
 
@@ -379,6 +392,30 @@ class Controller:
         v, w = window.brake_command(inp.velocity[0], inp.velocity[1], self.config.limits,
                                     self.config.control_period_s, keep_curvature)
         return self._command(inp, status, v, w, reason, replan, keep_curvature)
+
+    def _committed_brake(self, inp: Input, reason: str) -> Output:
+        """Nothing admissible: brake at vb along the arc last commanded, on a profile fixed when braking began.
+
+        At its first tick the brake latches the last commanded v_b > 0, its curvature k_b = ω_b/v_b and
+        the stamp t_b; every tick then commands v = max(0, v_b − vb·(t − t_b + Δt)) and ω = k_b·v. Time is
+        the stamps. Odometry lags the command by up to a tick, so a brake rebuilt each tick from the
+        measured v lost deceleration (0.351 m/s² for 0.4 in chaos run 41), and the measured ω/v, biased
+        low, straightened the arc toward an obstacle. The base never decelerates faster than vb, so a
+        target on this profile brakes it at the full rate whatever the latency. The measured speed
+        less vb·Δt bounds the command too (a base already slower than the profile), which only brakes
+        harder. Without a forward command to latch (a fresh controller, reversing) the brake is
+        taken from odometry as before."""
+        lim, dt = self.config.limits, self.config.control_period_s
+        if self._brake_from is None or inp.stamp_s < self._brake_from[0]:
+            v_b, w_b = self._last_command if self._last_command is not None else inp.velocity
+            if v_b <= 0.0:
+                return self._brake(inp, Status.NO_ADMISSIBLE, reason, keep_curvature=True)
+            self._brake_from = (inp.stamp_s, v_b, w_b / v_b)
+        t_b, v_b, k_b = self._brake_from
+        v = max(0.0, v_b - lim.max_decel_mps2 * (inp.stamp_s - t_b + dt))
+        v = min(v, max(0.0, inp.velocity[0] - lim.max_decel_mps2 * dt))
+        self._braking = True
+        return self._command(inp, Status.NO_ADMISSIBLE, v, k_b * v, reason, False, keep_curvature=True)
 
     def _command(self, inp: Input, status: Status, v: float, w: float, reason: str, replan: bool,
                  keep_curvature: bool = False) -> Output:

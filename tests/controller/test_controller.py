@@ -162,8 +162,29 @@ def test_resampled_path_distance():
     assert gp.distance(np.array([[0.5, 0.3], [1.2, 0.5]])) == pytest.approx([0.3, 0.2])
 
 
-# -- fusion (Sec. 6) ---------------------------------------------------------------------------
+def test_no_admissible_brake_holds_its_rate_and_arc_when_odometry_lags():
+    # Chaos run 41: rebuilt each tick from odometry that lagged the last command, the brake fell
+    # 0.036 m/s per tick instead of vb·Δt = 0.04 and its curvature decayed (the robot straightened
+    # toward the disc it was turning round). Here odometry is always b·0.01 above the last command.
+    world = World(discs=[(0.75, 0.0, 0.3)], walls=[((0.9, -5), (0.9, 5))])
+    ctrl = make_controller("dwa")
+    b, dt = LIM.max_decel_mps2, 0.1
+    vel = (1.0, 0.3)
+    outs = []
+    for k in range(12):
+        t = dt * k
+        out = ctrl.step(Input(t, (0.0, 0.0, 0.0), vel, world.scan((0.0, 0.0, 0.0), t), (5.0, 0.0)))
+        assert out.status == Status.NO_ADMISSIBLE
+        outs.append(out)
+        vel = (out.v + b * 0.01, out.w)  # the base still b·10 ms short of the command; ω already there
+    v0, k0 = outs[0].v, outs[0].w / outs[0].v
+    assert v0 == pytest.approx(1.0 - b * dt) and k0 == pytest.approx(0.3)
+    for k, out in enumerate(outs):
+        assert out.v <= v0 - k * b * dt + 1e-9  # the full braking rate, whatever the lag
+        assert out.w / out.v == pytest.approx(k0, rel=1e-12)  # the committed arc, not the measured ω/v
 
+
+# -- fusion (Sec. 6) ---------------------------------------------------------------------------
 # Chaos run 41's plan 1 (from the recording, sim 0.0 s): the launcher restarted the controller at 8.8 s,
 # and its first step at 11.0 s had the robot at (5.43, 7.37) with this plan latched.
 RUN41_PLAN1 = [(0.0, 0.0), (1.6595204372344161, 2.814209671112758), (3.9488785268543856, 5.849694797358757),

@@ -111,8 +111,8 @@ def test_with_nothing_admissible_the_base_brakes_and_never_drives_on():
         out = ctrl.step(Input(t, pose, (1.2, 0.0), world.at(t).scan(pose, t), None, path))
     assert out.moving
     assert "going on through" not in out.reason and "evading" not in out.reason and "backing" not in out.reason
-    if out.status == "no_admissible":
-        assert out.v == pytest.approx(1.2 - SAFE.limits.max_decel_mps2 * SAFE.control_period_s)
+    if out.status == "no_admissible":  # at least a full period's braking (committed: from the last command)
+        assert out.v <= 1.2 - SAFE.limits.max_decel_mps2 * SAFE.control_period_s + 1e-9
 
 
 def test_switch_is_in_config_and_validated():
