@@ -8,8 +8,14 @@ Each step the actual speed moves toward the command, separately for v and ω: at
 `max_accel` while its magnitude grows, at most `max_decel` while it shrinks (through zero, it
 first brakes to zero at `max_decel`, then speeds up the other way at `max_accel`, within one
 step). Commands are clamped to the limits. Watchdog: when no valid command came for
-`watchdog_s` (0.5 s), the target becomes (0, 0), so the base brakes to a stop at the braking
-deceleration, as a motor controller does when its host goes quiet.
+`watchdog_s` (0.2 s), the base brakes to a stop on the arc it is driving, as a motor controller
+does when its host goes quiet: v and ω fall together, ω/v kept, at the braking limits (`brake_on_arc`).
+
+Why 0.2 s and on the arc: the controller's admissibility (24) checks that a command held one control
+period (Δt = 0.1 s) and then braked at vb along its own arc stops short of what it saw. A hold of Δt
+plus 0.1 s for the command latency (the recorded scan-to-cmd_vel p99 is about 0.1 s) stays near that
+promise. Chaos run 41's base held a killed controller's 1.5 m/s for 0.5 s (0.6 m more than checked),
+then braked v at 0.4 m/s² but ω to 0 within 0.06 s, a straight line instead of the commanded arc.
 """
 from __future__ import annotations
 
@@ -17,7 +23,7 @@ import math
 
 from wolfnav.world.robot import RobotLimits
 
-WATCHDOG_S = 0.5
+WATCHDOG_S = 0.2  # the control period (0.1 s) plus a command latency allowance (0.1 s)
 
 
 def approach(current: float, target: float, accel: float, decel: float, dt: float) -> float:
@@ -39,6 +45,17 @@ def approach(current: float, target: float, accel: float, decel: float, dt: floa
     if abs(target - current) <= step:
         return target
     return current + math.copysign(step, target - current)
+
+
+def brake_on_arc(v: float, w: float, decel: float, yaw_decel: float, dt: float) -> tuple[float, float]:
+    """(v, ω) braked over dt toward (0, 0) by one common fraction, so that ω/v, the arc, is kept: v
+    falls at `decel` unless ω would then fall faster than `yaw_decel`, in which case ω falls at that
+    rate and v with it. Both reach zero at the same instant."""
+    t_stop = max(abs(v) / decel, abs(w) / yaw_decel)
+    if t_stop <= dt:
+        return 0.0, 0.0
+    keep = 1.0 - dt / t_stop
+    return v * keep, w * keep
 
 
 class DiffDriveBase:
@@ -78,14 +95,13 @@ class DiffDriveBase:
 
     def step(self, dt: float, t: float) -> tuple[float, float]:
         """Update the actual speeds over [t, t + dt]; returns (v, ω) held over that interval."""
+        lim = self.limits
         if self.watchdog_active(t):
             if not self._stopped_by_watchdog and self.last_command_t is not None:
                 self.watchdog_trips += 1
             self._stopped_by_watchdog = True
-            tv, tw = 0.0, 0.0
-        else:
-            tv, tw = self.cmd_v, self.cmd_w
-        lim = self.limits
-        self.v = approach(self.v, tv, lim.max_accel_mps2, lim.max_decel_mps2, dt)
-        self.w = approach(self.w, tw, lim.max_yaw_accel_rps2, lim.max_yaw_decel_rps2, dt)
+            self.v, self.w = brake_on_arc(self.v, self.w, lim.max_decel_mps2, lim.max_yaw_decel_rps2, dt)
+            return self.v, self.w
+        self.v = approach(self.v, self.cmd_v, lim.max_accel_mps2, lim.max_decel_mps2, dt)
+        self.w = approach(self.w, self.cmd_w, lim.max_yaw_accel_rps2, lim.max_yaw_decel_rps2, dt)
         return self.v, self.w

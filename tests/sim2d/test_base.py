@@ -3,9 +3,10 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 import pytest
 
-from wolfnav.sim2d.base import WATCHDOG_S, DiffDriveBase, approach
+from wolfnav.sim2d.base import WATCHDOG_S, DiffDriveBase, approach, brake_on_arc
 from wolfnav.world.robot import RobotLimits
 
 DT = 0.01
@@ -67,24 +68,49 @@ def test_reversing_yaw_brakes_through_zero_then_accelerates():
     assert w == pytest.approx(-math.radians(40.0) * (0.5 - 0.375))
 
 
-def test_watchdog_brakes_to_a_stop_after_half_a_second_without_commands():
+def test_watchdog_brakes_on_the_commanded_arc_after_one_period_and_a_latency_allowance():
+    # Chaos run 41: the base held a killed controller's command 0.5 s, then braked v at 0.4 m/s² but
+    # ω to 0 within 0.06 s, so the robot drove straight instead of along the commanded arc.
+    assert WATCHDOG_S <= 0.2 + 1e-9  # the control period (0.1 s) plus a latency allowance
     base = DiffDriveBase(LIM)
-    t = run(base, 6.0, command=(1.0, 0.2))
-    assert base.v == pytest.approx(1.0)
+    t = run(base, 8.0, command=(1.5, -0.5))
+    assert (base.v, base.w) == pytest.approx((1.5, -0.5))
     t_last = base.last_command_t
-    # Silence: the command is held until WATCHDOG_S after the last one, then the base brakes.
-    t = run(base, WATCHDOG_S - DT, t0=t)
-    assert base.v == pytest.approx(1.0) and base.w == pytest.approx(0.2)
-    assert base.watchdog_trips == 0
-    t = run(base, 1.0, t0=t)
-    assert base.watchdog_active(t) and base.watchdog_trips == 1
-    # 1.0 s after the trip at t_last + 0.5: v fell at 0.4 m/s² (to 0.6 - a step), ω stopped at 80°/s².
-    braking_s = t - (t_last + WATCHDOG_S)
-    assert base.v == pytest.approx(1.0 - 0.4 * braking_s, abs=1e-9)
-    assert base.w == 0.0
-    run(base, 2.0, t0=t)
-    assert (base.v, base.w) == (0.0, 0.0)
-    assert base.watchdog_trips == 1
+    t = run(base, WATCHDOG_S - DT, t0=t)  # silence: the command is held until WATCHDOG_S after the last one
+    assert (base.v, base.w) == pytest.approx((1.5, -0.5)) and base.watchdog_trips == 0
+    x = y = th = 0.0
+    vs = []
+    while base.v > 0.0 or base.w != 0.0:
+        v, w = base.step(DT, t)
+        t = round(t + DT, 10)
+        vs.append(v)
+        if v > 0.0:
+            assert w / v == pytest.approx(-1.0 / 3.0, rel=0.01)  # on the commanded arc until the halt
+        x, y, th = x + v * math.cos(th) * DT, y + v * math.sin(th) * DT, th + w * DT
+        assert len(vs) < 1000
+    assert base.watchdog_trips == 1 and base.watchdog_active(t)
+    assert t_last + WATCHDOG_S - DT <= t - len(vs) * DT <= t_last + WATCHDOG_S + 1e-9  # tripped on time
+    # v fell at the braking limit: stopped 1.5 / 0.4 s after the trip, after v²/2b along the arc
+    assert len(vs) * DT == pytest.approx(1.5 / 0.4, abs=2 * DT)
+    assert sum(vs) * DT == pytest.approx(1.5 ** 2 / (2 * 0.4), abs=0.02)
+    assert np.diff(vs[:-1]) == pytest.approx(-0.4 * DT, abs=1e-9)
+    r = 3.0  # the arc of radius v/|ω| round (0, -3): where the robot stops
+    assert math.hypot(x, y + r) == pytest.approx(r, abs=0.01)
+    run(base, 1.0, t0=t)
+    assert (base.v, base.w) == (0.0, 0.0) and base.watchdog_trips == 1
+
+
+def test_watchdog_brake_on_a_tight_arc_is_bound_by_the_yaw_braking_limit():
+    # ω/v large (a slow tight turn): ω falls at 80°/s² and v with it, both to 0 together
+    v, w = 0.1, 0.5
+    n = 0
+    while v > 0.0:
+        v2, w2 = brake_on_arc(v, w, LIM.max_decel_mps2, LIM.max_yaw_decel_rps2, DT)
+        assert abs(w - w2) <= LIM.max_yaw_decel_rps2 * DT + 1e-12 and v - v2 <= LIM.max_decel_mps2 * DT + 1e-12
+        if v2 > 0.0:
+            assert w2 / v2 == pytest.approx(5.0)
+        v, w, n = v2, w2, n + 1
+    assert w == 0.0 and n == math.ceil(0.5 / LIM.max_yaw_decel_rps2 / DT)
 
 
 def test_invalid_commands_do_not_feed_the_watchdog():

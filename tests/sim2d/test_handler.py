@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 from wolfnav.schemas import messages as m
+from wolfnav.sim2d.base import WATCHDOG_S
 from wolfnav.sim2d.handler import SimHandler
 from wolfnav.world.robot import Lidar, RobotLimits
 from wolfnav.sim2d.world import Sim
@@ -121,9 +122,9 @@ def test_watchdog_brakes_when_commands_stop(open_world):
     for _ in range(300):
         statuses += [(h.t, msg, h.sim.velocity[0]) for key, msg in h.step() if key == "sim/status"]
     active = [t for t, s, _ in statuses if s.watchdog_active]
-    assert min(active) == pytest.approx(last + 0.5, abs=1e-9)
+    assert min(active) == pytest.approx(last + WATCHDOG_S, abs=1e-9)
     stopped = [t for t, _, v in statuses if v == 0.0]
-    assert min(stopped) == pytest.approx(last + 0.5 + 0.5 / 0.4, abs=0.1)  # braking at 0.4 m/s²
+    assert min(stopped) == pytest.approx(last + WATCHDOG_S + 0.5 / 0.4, abs=0.1)  # braking at 0.4 m/s²
 
 
 def test_scan_message_follows_rep117_and_the_lidar_geometry(scenario_factory):
@@ -251,7 +252,7 @@ def test_lockstep_timeout_counts_a_miss_and_the_watchdog_rules(open_world):
         logs = h.lockstep_timeout()
         assert len(logs) == 1 and f"t = {0.1 * tick:.2f} s" in logs[0][1].msg
         assert h.awaiting is None and h.lockstep_misses == tick
-        assert status.watchdog_active == (h.t >= 0.5 - 1e-9)
+        assert status.watchdog_active == (h.t >= WATCHDOG_S - 1e-9)
     assert h.lockstep_timeout() == []  # nothing open: nothing missed
     assert h.sim.base.watchdog_trips == 1
 

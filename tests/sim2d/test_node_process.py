@@ -11,6 +11,7 @@ import pytest
 from wolfnav.schemas import codec
 from wolfnav.schemas import messages as m
 from wolfnav.world.scenario import load_scenario
+from wolfnav.sim2d.base import WATCHDOG_S
 from wolfnav.sim2d.world import Sim
 from tests.procs import kill, spawn, stop
 
@@ -86,7 +87,7 @@ def test_real_time_follows_cmd_vel_then_brakes_on_the_watchdog(router, bus, open
             if abs(t - first - 1.0) < 0.05:  # one NaN command: dropped by the bus, counted
                 bad = m.twist_stamped(t, math.nan, 0.0)
                 nan_pub.put(codec.encode("geometry_msgs/msg/TwistStamped", bad))
-        stop_by = last + 0.5 + 0.5 / 0.4 + 0.3  # watchdog + braking from 0.5 m/s + latency
+        stop_by = last + WATCHDOG_S + 0.5 / 0.4 + 0.3  # watchdog + braking from 0.5 m/s + latency
         while not odoms or stamp(odoms[-1]) < stop_by:
             key, msg, wall = sub.next()
             (odoms if key == "odom" else statuses if key == "sim/status" else []).append(msg)
@@ -106,11 +107,11 @@ def test_real_time_follows_cmd_vel_then_brakes_on_the_watchdog(router, bus, open
     assert v[ramp] == pytest.approx(0.2 * (t[ramp] - t_a), abs=1e-6)  # 0.2 m/s²
     cruise = (t > t_a + 2.5) & (t <= last)
     assert cruise.sum() >= 10 and np.all(v[cruise] == 0.5)
-    # after the stream: the watchdog (0.5 s) then braking at 0.4 m/s² to a stop
+    # after the stream: the watchdog (WATCHDOG_S) then braking at 0.4 m/s² to a stop
     after = t > last
     braking = after & (v < 0.5) & (v > 0)
     t_b = t[braking]
-    assert last + 0.5 - 0.02 <= t_b[0] <= last + 0.5 + 0.3
+    assert last + WATCHDOG_S - 0.02 <= t_b[0] <= last + WATCHDOG_S + 0.3
     assert np.diff(v[braking]) == pytest.approx(-0.4 * 0.02, abs=1e-9)
     assert v[-1] == 0.0 and x[-1] == pytest.approx(x[np.flatnonzero(v == 0)[-1]])
     assert np.all(np.diff(x) >= 0)
