@@ -8,14 +8,17 @@ Each step the actual speed moves toward the command, separately for v and ω: at
 `max_accel` while its magnitude grows, at most `max_decel` while it shrinks (through zero, it
 first brakes to zero at `max_decel`, then speeds up the other way at `max_accel`, within one
 step). Commands are clamped to the limits. Watchdog: when no valid command came for
-`watchdog_s` (0.2 s), the base brakes to a stop on the arc it is driving, as a motor controller
+`watchdog_s` (0.5 s), the base brakes to a stop on the arc it is driving, as a motor controller
 does when its host goes quiet: v and ω fall together, ω/v kept, at the braking limits (`brake_on_arc`).
 
-Why 0.2 s and on the arc: the controller's admissibility (24) checks that a command held one control
-period (Δt = 0.1 s) and then braked at vb along its own arc stops short of what it saw. A hold of Δt
-plus 0.1 s for the command latency (the recorded scan-to-cmd_vel p99 is about 0.1 s) stays near that
-promise. Chaos run 41's base held a killed controller's 1.5 m/s for 0.5 s (0.6 m more than checked),
-then braked v at 0.4 m/s² but ω to 0 within 0.06 s, a straight line instead of the commanded arc.
+Why on the arc: the controller's admissibility (24) checks that a command held and then braked at vb
+along its own arc stops short of what it saw. Chaos run 41's base braked v at 0.4 m/s² but ω to 0
+within 0.06 s after a controller's SIGKILL: a straight line instead of the checked arc.
+Why still 0.5 s: admissibility assumes a hold of one control period (0.1 s), so a shorter hold would
+keep nearer that promise, but at --rate 1 on a loaded machine a 0.2 s hold would brake a healthy
+robot whenever a command is 0.1 s late, about one in a hundred by the chaos bench's scan-to-cmd_vel
+p99. The gap (0.4 s more at the commanded speed after a controller dies) is open in issue 14: the place to
+close it is the admissibility's hold, not the watchdog.
 """
 from __future__ import annotations
 
@@ -23,7 +26,7 @@ import math
 
 from wolfnav.world.robot import RobotLimits
 
-WATCHDOG_S = 0.2  # the control period (0.1 s) plus a command latency allowance (0.1 s)
+WATCHDOG_S = 0.5  # tolerates command jitter at real time on a loaded machine (see above)
 
 
 def approach(current: float, target: float, accel: float, decel: float, dt: float) -> float:
