@@ -16,6 +16,8 @@ import math
 import numpy as np
 from scipy.spatial import cKDTree
 
+from wolfnav.world.geometry import segment_point_distance
+
 
 def resample(path: np.ndarray, step_m: float) -> np.ndarray:
     """The polyline through `path` (K, 2) sampled every step_m or less, ends included."""
@@ -70,11 +72,7 @@ class LocalGoals:
         nodes = self.path.nodes
         if nodes.shape[0] < 2:
             return 0
-        a, seg = nodes[:-1], np.diff(nodes, axis=0)
-        p = np.asarray(xy, dtype=float)
-        length2 = np.einsum("ij,ij->i", seg, seg)
-        t = np.clip(np.einsum("ij,ij->i", p - a, seg) / np.where(length2 > 0, length2, 1.0), 0.0, 1.0)
-        d = np.hypot(*(a + t[:, None] * seg - p).T)
+        d = segment_point_distance(nodes[:-1], np.diff(nodes, axis=0), xy)
         return int(np.flatnonzero(d <= d.min() + 1e-9)[-1]) + 1
 
     def update(self, xy) -> int:
