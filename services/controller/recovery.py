@@ -14,8 +14,9 @@ Rules:
   in place toward the side the scan shows more free (Table 4 has v_min = 0, so no backing off),
   until turned `recovery_turn_rad` or `recovery_timeout_s` passes. A rotation in place cannot bring a
   disc nearer anything. The output asks the planner to replan from here while recovering.
-- After a recovery the window starts again from its end, with the mark kept (`restart`): only
-  progress past the best before the recovery resets the recovery count.
+- After a recovery the window starts again from its end, measured from where the robot then is
+  (`restart`); a second mark keeps the best, and only progress past the best before the recovery
+  resets the recovery count.
 - After `max_recoveries` recoveries without progress in between, the controller reports `stuck`
   and holds still (braking) until a new goal.
 """
@@ -31,7 +32,11 @@ from wolfnav.world.robot import RobotLimits
 
 
 class ProgressMonitor:
-    """The ratchet on the remaining distance: `update` says when it has not moved for `window_s`."""
+    """Two ratchets on the remaining distance. The window mark says when the robot has not moved
+    `progress_m` toward the goal for `window_s` (`update` returns True: stalled); the best mark says
+    when it has got `progress_m` past its best since the goal was set (`progressed`: the recovery
+    count may start again). After a recovery the window mark starts from where the robot is
+    (`restart`), the best mark stays."""
 
     def __init__(self, window_s: float, progress_m: float):
         self.window_s = window_s
@@ -39,29 +44,40 @@ class ProgressMonitor:
         self.reset()
 
     def reset(self) -> None:
-        self._anchor: tuple[float, float] | None = None  # (stamp, remaining) of the last progress
-        self.progressed = False  # the last update made progress
+        self._window: tuple[float, float | None] | None = None  # (stamp, remaining) of the last progress
+        self._best: float | None = None  # remaining at the best mark
+        self.progressed = False  # the last update got past the best mark
 
     def update(self, stamp_s: float, remaining_m: float) -> bool:
         """Record one step; True when no progress was made over the window."""
-        if self._anchor is None or remaining_m <= self._anchor[1] - self.progress_m or stamp_s < self._anchor[0]:
-            self.progressed = self._anchor is not None and stamp_s >= self._anchor[0]
-            self._anchor = (stamp_s, remaining_m)
+        if self._window is None or self._best is None or stamp_s < self._window[0]:  # first, or time went back
+            self._window, self._best, self.progressed = (stamp_s, remaining_m), remaining_m, False
             return False
-        self.progressed = False
-        return stamp_s - self._anchor[0] >= self.window_s
+        if self._window[1] is None:  # the first step after a restart sets where the window starts
+            self._window = (self._window[0], remaining_m)
+        self.progressed = remaining_m <= self._best - self.progress_m
+        if self.progressed:
+            self._best = remaining_m
+        if remaining_m <= self._window[1] - self.progress_m:
+            self._window = (stamp_s, remaining_m)
+            return False
+        return stamp_s - self._window[0] >= self.window_s
 
     def rebase(self, shift_m: float) -> None:
-        """A new path: its remaining distance at the pose is shift_m more than the old one's. The mark
-        moves with it and its time stays, so that a plan arriving is no progress."""
-        if self._anchor is not None:
-            self._anchor = (self._anchor[0], self._anchor[1] + shift_m)
+        """A new path: its remaining distance at the pose is shift_m more than the old one's. Both
+        marks move with it and the window's time stays, so that a plan arriving is no progress."""
+        if self._window is not None and self._window[1] is not None:
+            self._window = (self._window[0], self._window[1] + shift_m)
+        if self._best is not None:
+            self._best += shift_m
 
     def restart(self, stamp_s: float) -> None:
-        """A fresh window from stamp_s (a recovery has ended), the mark kept: to count as progress the
-        robot must still get stuck_progress_m past its best before the recovery."""
-        if self._anchor is not None:
-            self._anchor = (stamp_s, self._anchor[1])
+        """A fresh window from stamp_s (a recovery has ended), measured from wherever the next step
+        finds the robot: a robot that slid back while nothing was admissible (chaos run 32: 3 m)
+        must not count as stalled in every window until it is back. The best mark stays, so only
+        ground covered past the best before the recovery resets the recovery count (chaos run 27)."""
+        if self._window is not None:
+            self._window = (stamp_s, None)
         self.progressed = False
 
 

@@ -363,11 +363,28 @@ def test_a_new_plan_is_no_progress_but_ground_covered_is():
     assert not pm.update(4.0, 9.95)
     pm.rebase(-3.0)  # a shorter route from the same pose: no progress, the clock runs on
     assert not pm.progressed and pm.update(5.0, 6.95)  # 5 s since the mark, 0.05 m past it
-    pm.restart(5.0)  # after a recovery: a new window, the best kept
-    assert not pm.update(9.0, 7.5)  # worse than before the recovery
-    assert pm.update(10.0, 6.95) and not pm.progressed
-    pm.restart(10.0)
-    assert not pm.update(11.0, 6.8) and pm.progressed  # 0.1 m past the best: progress
+    pm.restart(5.0)  # after a recovery: a new window from where the robot is, the best kept
+    assert not pm.update(5.1, 7.5)  # worse than before the recovery: that is where the window starts
+    assert not pm.update(9.0, 7.45)
+    assert pm.update(10.1, 7.45) and not pm.progressed  # 5 s from the restart without 0.1 m
+    pm.restart(10.1)
+    assert not pm.update(10.2, 7.45)
+    assert not pm.update(11.0, 7.3) and not pm.progressed  # progress in the window, not past the best
+    assert not pm.update(12.0, 6.85) and pm.progressed  # 0.1 m past the best (7.0): progress
+
+
+def test_a_slide_back_while_braking_is_not_a_stall_in_every_window_after_it():
+    # chaos run 32: the controller restarted, nothing admissible, the robot braked 3 m away from its
+    # best. With one mark (the best), every 5 s window after that counted as stalled until the robot
+    # was back, and recoveries fired while it was driving toward the goal at full speed.
+    from wolfnav.controller.recovery import ProgressMonitor
+    pm = ProgressMonitor(5.0, 0.1)
+    assert not pm.update(0.0, 10.0)
+    assert pm.update(5.0, 13.0)  # slid back: stalled once, a recovery runs
+    pm.restart(6.0)
+    stalls = [pm.update(6.0 + 0.1 * k, 13.0 - 0.05 * k) for k in range(1, 60)]  # 0.5 m/s back toward it
+    assert not any(stalls) and not pm.progressed  # progressing, though not yet past the best
+    assert not pm.update(13.0, 9.85) and pm.progressed
 
 
 def test_same_inputs_same_outputs():
