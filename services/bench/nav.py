@@ -11,9 +11,11 @@ the list (BARN's are ordered from easy to hard, so a sample keeps the mix).
 
 Methods, each a lockstep `wolfnav run` (`--rate 0`, deterministic):
     gsgwo+idwa               ours: GSGWO plan, IDWA with the lidar-tracked motion prediction
-    gsgwo-paper+idwa-paper   the paper's fusion (Sec. 6) as published: `--no-predict-motion`
+    gsgwo-paper+idwa-paper   the paper's fusion (Sec. 6) as published: `--planner gsgwo-paper`
+                             (Table 2's Smax = 20) and `--no-predict-motion`
     dwa                      plain DWA (Sec. 4) heading for the goal
     gsgwo+idwa-safe          ours with --braking-admissibility (asked for by name only)
+    gsgwo-guided+idwa        ours on the costmap-guided planner (asked for by name only)
 
 `--jobs` runs go at once (default: the machine's cores), each in a worker process that runs
 `wolfnav run` (its own launcher, router and services) and judges the recording it wrote
@@ -49,9 +51,10 @@ from wolfnav.recorder.writer import recording_paths
 
 METHODS = {  # name -> (planner, controller, extra run flags)
     "gsgwo+idwa": ("gsgwo", "idwa", ()),
-    "gsgwo-paper+idwa-paper": ("gsgwo", "idwa", ("--no-predict-motion",)),
+    "gsgwo-paper+idwa-paper": ("gsgwo-paper", "idwa", ("--no-predict-motion",)),
     "dwa": ("gsgwo", "dwa", ()),
     "gsgwo+idwa-safe": ("gsgwo", "idwa", ("--braking-admissibility",)),  # opt-in: not in the default set
+    "gsgwo-guided+idwa": ("gsgwo-guided", "idwa", ()),  # opt-in: not in the default set
 }
 DEFAULT_METHODS = ("gsgwo+idwa", "gsgwo-paper+idwa-paper", "dwa")
 BARN_METHODS = ("gsgwo+idwa",)
