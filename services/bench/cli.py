@@ -11,7 +11,8 @@ import importlib
 
 SUITES = {
     "functions": "Table 3: GWO, GWO1, GWO2, GSGWO, PSO on the seven benchmark functions",
-    "planning": "Table 5: GSGWO, GWO, PSO path planning on paper-s1 against the exact shortest path",
+    "planning": "Table 5: GSGWO, GWO, PSO path planning on paper-s1 against the exact shortest path; or plan many "
+                "worlds (DIR, --suite, --generate): feasibility by an exact check, length to the shortest, plan time",
     "dynamic": "Sec. 7.2: DWA against the fusion with 1 to 6 moving obstacles (Fig. 9, 10)",
     "chaos": "issue 18: runs under random kills, stops, garbage floods, far goals and bad maps",
     "nav": "navigation over many worlds (packaged, a folder, BARN, generated): success, contacts, SPL, BARN score",

@@ -1,4 +1,5 @@
 """`wolfnav bench planning`: the paper's Table 5 on paper-s1, against the exact shortest path.
+(Given worlds, DIR, `--suite` or `--generate`, it plans each of them instead: planning_worlds.py.)
 
 Each planner (gsgwo = our reading, gsgwo-paper = the strict one, gwo, pso) plans once per seed 0 .. runs-1 with the paper's settings (W = 5,
 N = 20, K = 100, Sec. 7.1). Lengths are summarised over the feasible plans, for the optimizer's own
@@ -9,6 +10,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import os
 from pathlib import Path
 
 import numpy as np
@@ -30,10 +32,20 @@ COLUMNS = ["planner", "path", "feasible", "mean_m", "best_m", "worst_m", "std_m"
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--runs", type=int, default=50, help="seeds per planner (default 50)")
-    p.add_argument("--scenario", default="paper-s1", help="scenario name or file (default paper-s1)")
+    p.add_argument("dir", nargs="?", metavar="DIR",
+                   help="a folder of scenario files: plan each world instead of Table 5 (see also --suite, --generate)")
+    p.add_argument("--runs", type=int, help="seeds per planner (default 50; over many worlds 1)")
+    p.add_argument("--scenario", default="paper-s1", help="Table 5's scenario name or file (default paper-s1)")
     p.add_argument("--resolution", type=float, default=0.05, help="grid cell [m] (default 0.05)")
-    p.add_argument("--planners", default=",".join(PLANNER_ORDER), help="comma-separated (default " + ",".join(PLANNER_ORDER) + ")")
+    p.add_argument("--planners", help="comma-separated (default " + ",".join(PLANNER_ORDER) + "; over many worlds "
+                   "gsgwo-guided,gsgwo)")
+    p.add_argument("--suite", choices=("packaged", "barn"), help="plan the packaged scenarios or the 250 BARN worlds")
+    p.add_argument("--generate", metavar="KIND", help="plan generated worlds of this kind (clutter, doorways, large, crowd)")
+    p.add_argument("--count", type=int, default=10, help="with --generate: how many worlds (default 10)")
+    p.add_argument("--seed", type=int, default=0, help="with --generate: the first world's seed (default 0)")
+    p.add_argument("--difficulty", type=float, default=0.5, help="with --generate: 0..1 (default 0.5)")
+    p.add_argument("--sample", type=int, metavar="K", help="over many worlds: only K, spread evenly over the list")
+    p.add_argument("--jobs", type=int, default=os.cpu_count() or 1, help="over many worlds: worlds at once (default: the cores)")
     p.add_argument("--out", default="logs/bench", help="folder for JSON and PNG (default logs/bench)")
     p.add_argument("--no-plot", action="store_true", help="skip the PNG")
 
@@ -96,10 +108,15 @@ def main(args: argparse.Namespace) -> int:
     from wolfnav.bench.shortest import scenario_shortest_path
     from wolfnav.world.scenario import load_scenario
 
-    planners = [p.strip() for p in args.planners.split(",") if p.strip()]
+    from wolfnav.bench import planning_worlds
+
+    if planning_worlds.wants_worlds(args):
+        return planning_worlds.main(args)
+    planners = [p.strip() for p in (args.planners or ",".join(PLANNER_ORDER)).split(",") if p.strip()]
     for p in planners:
         if p not in PLANNERS:
             raise InputError(f"unknown planner {p!r}", field="--planners")
+    args.runs = 50 if args.runs is None else args.runs
     if args.runs < 1:
         raise InputError(f"must be >= 1, got {args.runs}", field="--runs")
     scenario = load_scenario(args.scenario)
