@@ -68,14 +68,19 @@ COLUMNS = ["kind", "method", "runs", "errors", "success", "contact", "at_fault",
            "path_ratio", "spl", "barn_score", "feasible", "replans", "recoveries"]
 
 
-def add_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("dir", nargs="?", metavar="DIR", help="a folder of scenario files (default: the packaged ones)")
+def add_world_arguments(p: argparse.ArgumentParser, dir_help: str) -> None:
+    """The world set of `world_files`: DIR, --suite, --generate (and its knobs), --sample."""
+    p.add_argument("dir", nargs="?", metavar="DIR", help=dir_help)
     p.add_argument("--suite", choices=("packaged", "barn"), help="packaged scenarios or the 250 BARN worlds")
     p.add_argument("--generate", metavar="KIND", help="generated worlds of this kind (clutter, doorways, large, crowd)")
     p.add_argument("--count", type=int, default=10, help="with --generate: how many worlds (default 10)")
     p.add_argument("--seed", type=int, default=0, help="with --generate: the first world's seed (default 0)")
     p.add_argument("--difficulty", type=float, default=0.5, help="with --generate: 0..1 (default 0.5)")
     p.add_argument("--sample", type=int, metavar="K", help="only K worlds, spread evenly over the list")
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    add_world_arguments(p, "a folder of scenario files (default: the packaged ones)")
     p.add_argument("--seeds", type=int, default=1, help="run seeds 0..N-1 per world and method (default 1)")
     p.add_argument("--methods", help=f"comma-separated of {', '.join(METHODS)} (default all; barn: gsgwo+idwa)")
     p.add_argument("--jobs", type=int, default=os.cpu_count() or 1, help="runs at once (default: the cores)")

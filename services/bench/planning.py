@@ -32,19 +32,14 @@ COLUMNS = ["planner", "path", "feasible", "mean_m", "best_m", "worst_m", "std_m"
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("dir", nargs="?", metavar="DIR",
-                   help="a folder of scenario files: plan each world instead of Table 5 (see also --suite, --generate)")
+    from wolfnav.bench.nav import add_world_arguments
+
+    add_world_arguments(p, "a folder of scenario files: plan each world instead of Table 5 (or --suite, --generate)")
     p.add_argument("--runs", type=int, help="seeds per planner (default 50; over many worlds 1)")
     p.add_argument("--scenario", default="paper-s1", help="Table 5's scenario name or file (default paper-s1)")
     p.add_argument("--resolution", type=float, default=0.05, help="grid cell [m] (default 0.05)")
     p.add_argument("--planners", help="comma-separated (default " + ",".join(PLANNER_ORDER) + "; over many worlds "
                    "gsgwo-guided,gsgwo)")
-    p.add_argument("--suite", choices=("packaged", "barn"), help="plan the packaged scenarios or the 250 BARN worlds")
-    p.add_argument("--generate", metavar="KIND", help="plan generated worlds of this kind (clutter, doorways, large, crowd)")
-    p.add_argument("--count", type=int, default=10, help="with --generate: how many worlds (default 10)")
-    p.add_argument("--seed", type=int, default=0, help="with --generate: the first world's seed (default 0)")
-    p.add_argument("--difficulty", type=float, default=0.5, help="with --generate: 0..1 (default 0.5)")
-    p.add_argument("--sample", type=int, metavar="K", help="over many worlds: only K, spread evenly over the list")
     p.add_argument("--jobs", type=int, default=os.cpu_count() or 1, help="over many worlds: worlds at once (default: the cores)")
     p.add_argument("--out", default="logs/bench", help="folder for JSON and PNG (default logs/bench)")
     p.add_argument("--no-plot", action="store_true", help="skip the PNG")
