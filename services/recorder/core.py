@@ -26,6 +26,9 @@ class RecorderParams:
 
     flush_s: float = param(0.5, "close the current chunk at least this often: a SIGKILL loses at most this much",
                            min=1e-3)
+    drain_quiet_s: float = param(0.3, "on stop, go on taking what still arrives until nothing has for this long ...",
+                                 min=0.0)
+    drain_max_s: float = param(5.0, "... or for at most this long (a live bus is never quiet)", min=0.0)
 
 
 class Recorder:

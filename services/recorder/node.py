@@ -2,8 +2,12 @@
 
 zenoh's callback only stamps and queues (an unbounded queue: nothing is dropped, memory absorbs
 bursts); the service loop writes, flushes every `--flush-s` (default 0.5 s, so a SIGKILL loses
-at most that much) and, on SIGINT/SIGTERM, drains the queue, writes the per-key counts as
-metadata, the summary and the index, logs the counts and exits 0. The `wolfnav` metadata record
+at most that much) and, on SIGINT/SIGTERM, goes on taking what still arrives until the bus has
+been quiet for `drain_quiet_s` (at most `drain_max_s`), drains the queue, writes the per-key counts
+as metadata, the summary and the index, logs the counts and exits 0. The quiet wait is for what is
+still on its way when the run ends: on a loaded machine the sim's messages reached the recorder up
+to 3 s of wall time after the controller's (a lockstep run ran ahead of its recording), and a
+recorder that closed at once lost the end of the run (bench nav: barn-203, large-0100). The `wolfnav` metadata record
 holds the namespace, every --meta and, under `params`, the resolved parameters (YAML).
 """
 from __future__ import annotations
@@ -55,7 +59,8 @@ def parse_meta(items: list[str]) -> dict[str, str]:
     return out
 
 
-def record(node: Node, path: str, flush_s: float, meta: dict[str, str]) -> int:
+def record(node: Node, path: str, flush_s: float, meta: dict[str, str],
+           params: RecorderParams = RecorderParams()) -> int:
     wall_minus_mono = time.time_ns() - time.monotonic_ns()  # log_time: wall clock at arrival
     inbox: "queue.SimpleQueue[tuple[str, bytes, int]]" = queue.SimpleQueue()
     try:
@@ -68,26 +73,40 @@ def record(node: Node, path: str, flush_s: float, meta: dict[str, str]) -> int:
     gate = threading.Lock()  # zenoh may call from several threads; and nothing counts after closing
     closing = False
 
+    last_arrival = [time.monotonic()]
+
     def on_raw(key: str, payload: bytes, recv_ns: int) -> None:
         with gate:
             if closing:
                 return
             rec.received[key] += 1
+            last_arrival[0] = time.monotonic()
             inbox.put((key, payload, recv_ns + wall_minus_mono))
+
+    def take(timeout_s: float) -> bool:
+        try:
+            item = inbox.get(timeout=timeout_s)
+        except queue.Empty:
+            return False
+        with node.guard(item[0]):
+            rec.on_message(*item)
+        return True
 
     node.subscribe_raw("**", on_raw, history=True)
     node.declare_alive()  # only now: a lockstep sim holding for the recorder may go on
     log.info("recording %s into %s", f"{node.namespace}/**" if node.namespace else "**", path)
     while not node.stop.is_set():
-        try:
-            item = inbox.get(timeout=0.05)
-        except queue.Empty:
-            item = None
-        if item is not None:
-            with node.guard(item[0]):
-                rec.on_message(*item)
+        take(0.05)
         rec.tick(time.monotonic_ns())
-    # stopping: nothing more is taken; whatever is still queued goes in
+    # stopping: what is still on its way comes in until the bus is quiet (bounded), then nothing
+    # more is taken and whatever is queued goes in
+    t_stop = time.monotonic()
+    while time.monotonic() - t_stop < params.drain_max_s:
+        if not take(0.02) and time.monotonic() - last_arrival[0] >= params.drain_quiet_s:
+            break
+        rec.tick(time.monotonic_ns())
+    if time.monotonic() - last_arrival[0] < params.drain_quiet_s:
+        log.info("stopping after %.1f s with messages still arriving", params.drain_max_s)
     with gate:
         closing = True
     while True:
@@ -122,7 +141,8 @@ def resolved_params(params_file: str | None, meta: dict[str, str]) -> str:
 def main(args: argparse.Namespace) -> int:
     path = args.output or default_path()
     params_file = params_path(args)
-    flush_s = load_section(params_file, "recorder", RecorderParams()).flush_s
+    params = load_section(params_file, "recorder", RecorderParams())
+    flush_s = params.flush_s
     if args.flush_s is not None:
         if not args.flush_s > 0:
             raise InputError(f"must be > 0, got {args.flush_s}", field="--flush-s")
@@ -132,4 +152,4 @@ def main(args: argparse.Namespace) -> int:
     folder = os.path.dirname(path)
     if folder:
         os.makedirs(folder, exist_ok=True)
-    return run_service("recorder", args, lambda node: record(node, path, flush_s, meta), token=False)
+    return run_service("recorder", args, lambda node: record(node, path, flush_s, meta, params), token=False)

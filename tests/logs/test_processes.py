@@ -1,6 +1,7 @@
 """The recorder and replay as real processes over a loopback router."""
 from __future__ import annotations
 
+import signal
 import subprocess
 import sys
 import time
@@ -154,3 +155,37 @@ def test_garbage_and_a_foreign_tf_leave_no_schemaless_channel(router, bus, tmp_p
     assert log.counts["undecoded/scan"] == log.counts["undecoded/not/in/the/table"] == "1"
     assert log.counts["undecoded"] == "2"
     assert sorted(m.data for m in log.messages if not m.type) == [b"\x00\x01garbage", b"opaque"]
+
+
+def test_a_stopped_recorder_takes_what_still_arrives_until_the_bus_is_quiet(router, bus, tmp_path):
+    # At the end of a loaded lockstep run the sim's last seconds were still on their way to the
+    # recorder when it was told to stop, and a recorder that closed at once lost them (bench nav:
+    # the recording of large-0100 ended 14 m before the goal the launcher saw reached). A quiet of
+    # 1 s here, so that a publisher paused by the machine's load does not end the wait early.
+    params = tmp_path / "params.yaml"
+    params.write_text("recorder:\n  ros__parameters:\n    drain_quiet_s: 1.0\n    drain_max_s: 8.0\n")
+    path = str(tmp_path / "drained.mcap")
+    proc = spawn(["recorder", "-o", path, "--params", str(params)], router)
+    node = bus("test", strict=False)
+    pubs = _publishers(node, ("odom",))
+    pubs["odom"].put(odom_bytes(0.0))
+    assert _wait_recorded(path, {"odom": 1}) == {"odom": 1}
+    k = 1
+    t_sigint = time.monotonic() + 0.3
+    t_end = t_sigint + 0.7
+    sent = False
+    while time.monotonic() < t_end:
+        if not sent and time.monotonic() >= t_sigint:
+            proc.send_signal(signal.SIGINT)
+            sent, k_at_sigint = True, k
+        pubs["odom"].put(odom_bytes(k * 0.01))
+        k += 1
+        time.sleep(0.005)
+    t_quiet = time.monotonic()
+    assert proc.wait(20) == 0, proc.stderr.read().decode()
+    waited = time.monotonic() - t_quiet
+    log = read_log(path)
+    assert not log.recovered
+    assert k - k_at_sigint > 50  # the stream went on well after the SIGINT
+    assert len(log.of("odom")) == k, f"{k - len(log.of('odom'))} of {k} messages lost"
+    assert 0.9 <= waited < 8.0, f"exited {waited:.2f} s after the bus went quiet"
