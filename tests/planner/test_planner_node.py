@@ -368,3 +368,22 @@ def test_maps_whose_size_disagrees_with_their_data_leave_the_planner_planning(ro
     assert np.allclose(m.path_xy(plan)[-1], GOAL)
     assert rc == 0, err
     assert "dropped a bad payload on 'map'" in err and "but data has" in err
+
+
+def test_lockstep_drops_the_wall_clock_budget_and_keeps_the_evaluation_budget(caplog):
+    # a wall-clock cap makes a plan depend on the machine's load; a lockstep run must not
+    import argparse
+    import logging
+
+    from wolfnav.planner import node
+
+    def args(*argv):
+        p = argparse.ArgumentParser()
+        node.add_arguments(p)
+        return p.parse_args(["--scenario", "paper-s1", "--budget-ms", "5", "--max-evaluations", "900", *argv])
+
+    with caplog.at_level(logging.INFO, logger="wolfnav.planner"):
+        locked = node.make_handler(args("--lockstep")).planner.config
+    assert locked.budget_ms == 0.0 and locked.max_evaluations == 900
+    assert "lockstep: budget_ms 5 ignored" in caplog.text
+    assert node.make_handler(args()).planner.config.budget_ms == 5.0
