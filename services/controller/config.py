@@ -67,6 +67,9 @@ class ControllerConfig:
     recovery_turn_rad: float = param(math.pi / 2, "a recovery turns in place at most this far")
     recovery_timeout_s: float = param(8.0, "a recovery gives up after this long")
     max_recoveries: int = param(3, "recoveries without progress before stuck")
+    # nothing admissible (core._committed_brake, ours): the brake's arc may bend, within the yaw
+    # acceleration, to the one that meets the contact margin latest; off: the last commanded arc
+    brake_steering: bool = param(True, "nothing admissible: brake on the freest arc the yaw acceleration reaches")
 
     # ablation switches (idwa only)
     adaptive_speed: bool = param(True, "ξ of (29); off: fixed speed_weight")
@@ -97,7 +100,7 @@ class ControllerConfig:
         for f in fields(self):
             value = getattr(self, f.name)
             if f.name in ("limits", "adaptive_speed", "path_offset", "predict_motion", "tracking", "stop_hypothesis",
-                          "braking_admissibility"):
+                          "braking_admissibility", "brake_steering"):
                 continue
             if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
                 raise InputError(f"must be a finite number, got {value!r}", field=f.name)

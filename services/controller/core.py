@@ -284,7 +284,16 @@ class Controller:
             why = (f"none of {v.size} candidates can halt before the static points and outside the movers' "
                    f"swept areas: braking" if cfg.braking_admissibility and moving else
                    f"none of {v.size} candidates is admissible (contact within {cfg.horizon_s} s or braking limit (24))")
-            out = self._committed_brake(inp, why)
+            def braking_clearance(local_poses: np.ndarray) -> np.ndarray:
+                """Clearance (N, K + 1) along braking paths (N, K + 1, 3): static points and tracks."""
+                c = window.point_clearance(local_poses[..., :2], static, reach_m, cfg.grid_resolution_m, refine_m)
+                if moving:
+                    tau = dt * np.arange(local_poses.shape[1])
+                    c = np.minimum(c, tracking.predicted_clearance(local_poses[..., :2], tau, moving, inp.pose, reach_m,
+                                                                   cfg.prediction_growth_mps))
+                return c - cfg.robot_radius_m
+
+            out = self._committed_brake(inp, why, braking_clearance)
             out.candidates, out.xi, out.local_goal, out.moving = cand, xi, tuple(map(float, target)), moving
             return out
 
@@ -408,18 +417,27 @@ class Controller:
                                     self.config.control_period_s, keep_curvature)
         return self._command(inp, status, v, w, reason, replan, keep_curvature)
 
-    def _committed_brake(self, inp: Input, reason: str) -> Output:
-        """Nothing admissible: brake at vb along the arc last commanded, on a profile fixed when braking began.
+    def _committed_brake(self, inp: Input, reason: str, clearance_of=None) -> Output:
+        """Nothing admissible: brake at vb on a profile fixed when braking began, on the freest arc.
 
         At its first tick the brake latches the last commanded v_b > 0, its curvature k_b = ω_b/v_b and
-        the stamp t_b; every tick then commands v = max(0, v_b − vb·(t − t_b + Δt)) and ω = k_b·v. Time is
-        the stamps. Odometry lags the command by up to a tick, so a brake rebuilt each tick from the
-        measured v lost deceleration (0.351 m/s² for 0.4 in chaos run 41), and the measured ω/v, biased
-        low, straightened the arc toward an obstacle. The base never decelerates faster than vb, so a
+        the stamp t_b; every tick then commands v = max(0, v_b − vb·(t − t_b + Δt)). Time is the stamps.
+        Odometry lags the command by up to a tick, so a brake rebuilt each tick from the measured v
+        lost deceleration (0.351 m/s² for 0.4 in chaos run 41), and the measured ω/v, biased low,
+        straightened the arc toward an obstacle. The base never decelerates faster than vb, so a
         target on this profile brakes it at the full rate whatever the latency. The measured speed
         less vb·Δt bounds the command too (a base already slower than the profile), which only brakes
         harder. Without a forward command to latch (a fresh controller, reversing) the brake is
-        taken from odometry as before."""
+        taken from odometry as before.
+
+        The arc (ours, an addition; `brake_steering`): when the committed arc's braking path comes
+        within the contact margin (`clearance_of`: static points and tracks), the brake may bend its
+        curvature as far as the yaw acceleration allows from the last command (five turn rates over
+        ω ± ωa·Δt) and takes the one whose braking path meets the margin latest, then keeps the most
+        clearance; the committed curvature wins ties (within 1 mm). A committed arc that halts clear
+        is kept: bending off it toward more room turned a robot into a box's lane (paper-dyn-4 seed 2). The speed profile is the same on every arc. Chaos run 45 braked straight on
+        into a wall after a stall under load; a disc 0.35 m off the line ahead is missed by 0.1 m
+        with the bend and hit 0.15 m deep without it (test_controller)."""
         lim, dt = self.config.limits, self.config.control_period_s
         if self._brake_from is None or inp.stamp_s < self._brake_from[0]:
             v_b, w_b = self._last_command if self._last_command is not None else inp.velocity
@@ -429,8 +447,34 @@ class Controller:
         t_b, v_b, k_b = self._brake_from
         v = max(0.0, v_b - lim.max_decel_mps2 * (inp.stamp_s - t_b + dt))
         v = min(v, max(0.0, inp.velocity[0] - lim.max_decel_mps2 * dt))
+        if clearance_of is not None and v > 0.0 and self.config.brake_steering:
+            k_b = self._freest_curvature(v, k_b, clearance_of)
+            self._brake_from = (t_b, v_b, k_b)
         self._braking = True
         return self._command(inp, Status.NO_ADMISSIBLE, v, k_b * v, reason, False, keep_curvature=True)
+
+    def _freest_curvature(self, v: float, k_keep: float, clearance_of) -> float:
+        """The committed curvature while its braking path at v halts clear; else, of it and the ones
+        the yaw acceleration reaches from the last turn rate this tick, the one whose braking path
+        meets the contact margin latest, then keeps the most clearance (ties: committed)."""
+        lim, dt = self.config.limits, self.config.control_period_s
+        w_prev = self._last_command[1] if self._last_command is not None else k_keep * v
+        turns = np.clip(w_prev + lim.max_yaw_accel_rps2 * dt * np.array([-1.0, -0.5, 0.0, 0.5, 1.0]),
+                        -lim.max_yaw_rate_rps, lim.max_yaw_rate_rps)
+        ks = np.concatenate([[k_keep], turns / v])
+        steps = int(math.ceil(v / lim.max_decel_mps2 / dt)) + 1
+        paths = np.stack([window.brake_rollout(v, k * v, lim, dt, steps, keep_curvature=True) for k in ks])
+        clear = clearance_of(paths)
+        # first the path that meets the contact margin latest (more speed shed), then the most clearance
+        hit = clear[:, 1:] <= self.config.contact_margin_m
+        free_steps = np.where(hit.any(axis=1), np.argmax(hit, axis=1), hit.shape[1])
+        least = clear.min(axis=1)
+        if free_steps[0] == hit.shape[1]:  # the committed arc halts clear of everything: keep it
+            return float(k_keep)
+        best = max(range(len(ks)), key=lambda j: (free_steps[j], least[j]))
+        if free_steps[0] == free_steps[best] and least[0] >= least[best] - 1e-3:
+            return float(k_keep)
+        return float(ks[best])
 
     def _command(self, inp: Input, status: Status, v: float, w: float, reason: str, replan: bool,
                  keep_curvature: bool = False) -> Output:

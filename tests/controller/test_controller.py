@@ -6,7 +6,7 @@ import math
 import numpy as np
 import pytest
 
-from _ctrlworld import World, simulate
+from _ctrlworld import World, simulate, step_base
 from wolfnav.controller import ControllerConfig, Input, Status, make_controller
 from wolfnav.controller import density, window
 from wolfnav.controller.fusion import GlobalPath, LocalGoals, goal_reached, resample
@@ -191,8 +191,9 @@ def test_no_admissible_brake_holds_its_rate_and_arc_when_odometry_lags():
     # Chaos run 41: rebuilt each tick from odometry that lagged the last command, the brake fell
     # 0.036 m/s per tick instead of vb·Δt = 0.04 and its curvature decayed (the robot straightened
     # toward the disc it was turning round). Here odometry is always b·0.01 above the last command.
+    # The arc held here is the committed one (brake_steering off; with it on the arc may bend, next test).
     world = World(discs=[(0.75, 0.0, 0.3)], walls=[((0.9, -5), (0.9, 5))])
-    ctrl = make_controller("dwa")
+    ctrl = make_controller("dwa", ControllerConfig(brake_steering=False))
     b, dt = LIM.max_decel_mps2, 0.1
     vel = (1.0, 0.3)
     outs = []
@@ -207,6 +208,29 @@ def test_no_admissible_brake_holds_its_rate_and_arc_when_odometry_lags():
     for k, out in enumerate(outs):
         assert out.v <= v0 - k * b * dt + 1e-9  # the full braking rate, whatever the lag
         assert out.w / out.v == pytest.approx(k0, rel=1e-12)  # the committed arc, not the measured ω/v
+
+
+@pytest.mark.parametrize("steering", [True, False])
+def test_a_brake_with_nothing_admissible_bends_onto_the_freest_arc(steering):
+    # Chaos run 45 (real time, a 0.45 s stall under load): the robot came out of it within its
+    # stopping distance of a wall and braked straight on into it. Here a disc 0.35 m right of the
+    # line ahead, the robot at 1.2 m/s: 1.92 m to stop, nothing admissible from the first step.
+    world = World(discs=[(1.5, -0.35, 0.3)])
+    ctrl = make_controller("dwa", ControllerConfig(brake_steering=steering))
+    ctrl._last_command = (1.2, 0.0)  # a controller that has been driving this
+    pose, vel, poses, statuses = (0.0, 0.0, 0.0), (1.2, 0.0), [], []
+    for k in range(25):
+        out = ctrl.step(Input(0.1 * k, pose, vel, world.scan(pose, 0.1 * k), (5.0, 0.0)))
+        statuses.append(out.status)
+        pose, vel = step_base(pose, vel, (out.v, out.w), LIM, 0.1)
+        poses.append(pose)
+        if k < 3:
+            assert out.status == Status.NO_ADMISSIBLE and out.v == pytest.approx(1.2 - LIM.max_decel_mps2 * 0.1 * (k + 1))
+    least = world.clearance(np.array(poses)[:, :2], R).min()
+    if steering:
+        assert least > 0.05  # bent left, away from the disc, at the same braking rate
+    else:
+        assert least < -0.1  # the held straight arc runs into it
 
 
 # -- fusion (Sec. 6) ---------------------------------------------------------------------------
