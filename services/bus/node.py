@@ -131,6 +131,7 @@ class Node:
         self.received: Counter[str] = Counter()
         self.handler_errors: Counter[str] = Counter()  # per key: handler or callback exceptions
         self.stop = stop if stop is not None else threading.Event()  # set by a signal watcher the caller installed
+        self.stop_check = lambda: None  # run_service's poll of the launcher's stop pipe (bus/service.py)
         self._warn = _RateLimitedLog()
         self._events: "queue.Queue[Event]" = queue.Queue(maxsize=queue_size)
         self._entities: list[Any] = []
@@ -306,6 +307,7 @@ class Node:
         """The next queued event, or None on timeout or once stopping (at once after `wake()`)."""
         deadline = None if timeout_s is None else time.monotonic() + timeout_s
         while not self.stop.is_set():
+            self.stop_check()
             wait = 0.1 if deadline is None else min(0.1, deadline - time.monotonic())
             if wait <= 0:
                 return None

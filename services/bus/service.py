@@ -38,24 +38,43 @@ GATE_ENV = "WOLFNAV_START_GATE"  # a pipe's read end: open the session once a by
 STOP_PIPE_ENV = "WOLFNAV_STOP_PIPE"  # a pipe's read end: its end of file means stop
 
 
-def _watch_stop_pipe(on_stop: Callable[[int], None]) -> None:
+def _watch_stop_pipe(on_stop: Callable[[int], None]) -> int | None:
     """A stop that needs no signal: the launcher holds the write end of a pipe and closes it to
     stop the service (or the kernel does, when the launcher dies). CI saw a recorder heed neither
     SIGINT nor SIGTERM for 13 s, its main loop running and both signal paths of stopsignal idle,
     until SIGKILL cut its file short; the cause was not found, so the stop no longer rests on
-    signals alone."""
+    signals alone. It happened again (2026-12-17) with this watcher in place, and its thread was
+    not among the recorder's stacks: so the service's own loop also polls the pipe (the fd
+    returned, `stop_pipe_closed`), and a pipe the watcher cannot read is logged, not ignored."""
     fd = os.environ.pop(STOP_PIPE_ENV, "")
     if not fd:
-        return
+        return None
+    log = logging.getLogger("wolfnav.bus")
 
     def watch() -> None:
         try:
             os.read(int(fd), 1)  # returns at end of file (or on a byte)
-        except (OSError, ValueError):  # not a pipe of ours: no stop by pipe
+        except (OSError, ValueError) as exc:  # not a pipe of ours: no stop by pipe
+            log.warning("stop pipe %s unreadable (%s): the stop rests on signals and the loop's poll", fd, exc)
             return
         on_stop(signal.SIGINT)
 
     threading.Thread(target=watch, name="stop-pipe", daemon=True).start()
+    try:
+        return int(fd)
+    except ValueError:
+        return None
+
+
+def stop_pipe_closed(fd: int | None) -> bool:
+    """Without blocking: has the launcher closed (or written to) the stop pipe? False without one."""
+    if fd is None:
+        return False
+    import select
+    try:
+        return bool(select.select([fd], [], [], 0)[0])
+    except (OSError, ValueError):
+        return False
 
 
 def _wait_for_gate(stop: threading.Event) -> bool:
@@ -108,13 +127,14 @@ def run_service(service: str, args: argparse.Namespace, loop: Callable[[Node], i
         for n in opened:
             n.wake()
     on_stop_signals(on_stop)
-    _watch_stop_pipe(on_stop)
+    stop_fd = _watch_stop_pipe(on_stop)
     # What the imports and warm-up made (numpy, numba, message classes) stays for the process's
     # life: frozen, the collector's full passes during the run no longer walk it.
     gc.freeze()
     if not _wait_for_gate(stop):
         return 0  # stopped (or its launcher gone) before its turn came: no session was opened
     node = Node(service, options, strict=strict, default_mode=default_mode, stop=stop, token=token)
+    node.stop_check = lambda: stop_pipe_closed(stop_fd) and on_stop(signal.SIGINT)
     opened.append(node)  # a stop before this line: next_event sees `stop` before it waits
     code = 1
     try:

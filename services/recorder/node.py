@@ -95,9 +95,13 @@ def record(node: Node, path: str, flush_s: float, meta: dict[str, str],
     node.subscribe_raw("**", on_raw, history=True)
     node.declare_alive()  # only now: a lockstep sim holding for the recorder may go on
     log.info("recording %s into %s", f"{node.namespace}/**" if node.namespace else "**", path)
+    checked = time.monotonic()
     while not node.stop.is_set():
         take(0.05)
         rec.tick(time.monotonic_ns())
+        if time.monotonic() - checked >= 0.1:  # the launcher's stop pipe, polled here too (bus/service.py)
+            checked = time.monotonic()
+            node.stop_check()
     # stopping: what is still on its way comes in until the bus is quiet (bounded), then nothing
     # more is taken and whatever is queued goes in
     t_stop = time.monotonic()

@@ -124,3 +124,46 @@ def test_the_launcher_stops_a_service_that_heeds_no_stop_signal_through_its_stop
         if pid_running(s.proc.pid):
             os.killpg(s.proc.pid, 9)
             s.proc.wait()
+
+
+DEAF_NO_WATCHER = textwrap.dedent("""
+    import signal, sys, threading
+    signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT, signal.SIGTERM})  # both signals unheeded
+    start = threading.Thread.start
+    def start_but_the_pipe_watcher(self):
+        if self.name != "stop-pipe":
+            start(self)
+    threading.Thread.start = start_but_the_pipe_watcher  # and no thread reading the stop pipe
+    from wolfnav.cli import main
+    sys.exit(main(["recorder", "-o", sys.argv[1], "--listen", "tcp/127.0.0.1:0"]))
+""")
+
+
+def test_a_recorder_with_no_signals_and_no_pipe_watcher_still_stops_cleanly_from_its_loop(tmp_path):
+    # CI (2026-12-17) again saw a recorder heed neither SIGINT, SIGTERM nor the stop pipe, and the
+    # pipe's watcher thread was not among its stacks; its main loop was running, so it polls the pipe
+    import os
+    import time
+    from mcap.reader import make_reader
+    from wolfnav.launcher.supervisor import ServiceProcess, stop_all
+    from wolfnav.netutil import pid_running
+
+    path = tmp_path / "deaf.mcap"
+    s = ServiceProcess("deaf", [sys.executable, "-c", DEAF_NO_WATCHER, str(path)], dict(os.environ),
+                       tmp_path / "deaf.log", foreign=True)
+    s.start()
+    try:
+        deadline = time.monotonic() + 30
+        while "recording" not in s.tail() and s.running and time.monotonic() < deadline:
+            time.sleep(0.05)
+        assert s.running, s.tail()
+        t0 = time.monotonic()
+        stop_all([s], timeout_s=10.0)
+        assert s.proc.returncode == 0, f"not a clean stop (SIGKILL is -9): {s.proc.returncode}\n{s.tail()}"
+        assert time.monotonic() - t0 < 10.0, "stopped only by the SIGTERM/SIGKILL escalation"
+        with open(path, "rb") as f:
+            assert make_reader(f).get_summary() is not None  # a finished file, footer and all
+    finally:
+        if pid_running(s.proc.pid):
+            os.killpg(s.proc.pid, 9)
+            s.proc.wait()
