@@ -104,16 +104,22 @@ DEAF = textwrap.dedent("""
 def test_the_launcher_stops_a_service_that_heeds_no_stop_signal_through_its_stop_pipe(tmp_path):
     # CI saw a recorder heed neither SIGINT nor SIGTERM until SIGKILL cut its file short; closing
     # the stop pipe stops the service cleanly whatever became of its signals
+    _start_then_stop_cleanly([sys.executable, "-c", DEAF], "routing", tmp_path)
+
+
+def _start_then_stop_cleanly(argv: list[str], ready: str, tmp_path) -> None:
+    """Start argv under the launcher's supervisor, wait for `ready` in its log, stop it: it must
+    exit 0 (no SIGKILL) before the SIGTERM escalation."""
     import os
     import time
     from wolfnav.launcher.supervisor import ServiceProcess, stop_all
     from wolfnav.netutil import pid_running
 
-    s = ServiceProcess("deaf", [sys.executable, "-c", DEAF], dict(os.environ), tmp_path / "deaf.log", foreign=True)
+    s = ServiceProcess("deaf", argv, dict(os.environ), tmp_path / "deaf.log", foreign=True)
     s.start()
     try:
         deadline = time.monotonic() + 30
-        while "routing" not in s.tail() and s.running and time.monotonic() < deadline:
+        while ready not in s.tail() and s.running and time.monotonic() < deadline:
             time.sleep(0.05)
         assert s.running, s.tail()
         t0 = time.monotonic()
@@ -142,28 +148,9 @@ DEAF_NO_WATCHER = textwrap.dedent("""
 def test_a_recorder_with_no_signals_and_no_pipe_watcher_still_stops_cleanly_from_its_loop(tmp_path):
     # CI (2026-12-17) again saw a recorder heed neither SIGINT, SIGTERM nor the stop pipe, and the
     # pipe's watcher thread was not among its stacks; its main loop was running, so it polls the pipe
-    import os
-    import time
     from mcap.reader import make_reader
-    from wolfnav.launcher.supervisor import ServiceProcess, stop_all
-    from wolfnav.netutil import pid_running
 
     path = tmp_path / "deaf.mcap"
-    s = ServiceProcess("deaf", [sys.executable, "-c", DEAF_NO_WATCHER, str(path)], dict(os.environ),
-                       tmp_path / "deaf.log", foreign=True)
-    s.start()
-    try:
-        deadline = time.monotonic() + 30
-        while "recording" not in s.tail() and s.running and time.monotonic() < deadline:
-            time.sleep(0.05)
-        assert s.running, s.tail()
-        t0 = time.monotonic()
-        stop_all([s], timeout_s=10.0)
-        assert s.proc.returncode == 0, f"not a clean stop (SIGKILL is -9): {s.proc.returncode}\n{s.tail()}"
-        assert time.monotonic() - t0 < 10.0, "stopped only by the SIGTERM/SIGKILL escalation"
-        with open(path, "rb") as f:
-            assert make_reader(f).get_summary() is not None  # a finished file, footer and all
-    finally:
-        if pid_running(s.proc.pid):
-            os.killpg(s.proc.pid, 9)
-            s.proc.wait()
+    _start_then_stop_cleanly([sys.executable, "-c", DEAF_NO_WATCHER, str(path)], "recording", tmp_path)
+    with open(path, "rb") as f:
+        assert make_reader(f).get_summary() is not None  # a finished file, footer and all
