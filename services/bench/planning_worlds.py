@@ -20,8 +20,8 @@ same map. Tables: one row per kind × planner; the JSON keeps every plan (points
 from __future__ import annotations
 
 import argparse
+import datetime as dt
 import math
-import os
 import time
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
@@ -76,6 +76,7 @@ def plan_world(task: dict) -> list[dict]:
 def summarise(rows: list[dict]) -> dict:
     n = len(rows)
     ratios = [r["ratio"] for r in rows if r["ratio"] is not None]
+    plan = percentiles([r["plan_ms"] for r in rows], scale=1.0) if n else {}
     return {
         "plans": n,
         "feasible": sum(r["feasible"] for r in rows) / n if n else None,
@@ -85,8 +86,8 @@ def summarise(rows: list[dict]) -> dict:
         "infeasible": sum(not r["feasible"] for r in rows),
         "mean_ratio": float(np.mean(ratios)) if ratios else None,
         "worst_ratio": float(np.max(ratios)) if ratios else None,
-        "plan_ms_median": percentiles([r["plan_ms"] for r in rows], scale=1.0)["median"] if n else None,
-        "plan_ms_p99": percentiles([r["plan_ms"] for r in rows], scale=1.0)["p99"] if n else None,
+        "plan_ms_median": plan.get("median"),
+        "plan_ms_p99": plan.get("p99"),
         "first_ms_p99": percentiles([r["first_ms"] for r in rows], scale=1.0)["p99"] if n else None,
         "cells": int(np.median([r["cells"] for r in rows])) if n else None,
     }
@@ -106,7 +107,6 @@ def main(args: argparse.Namespace) -> int:
     from wolfnav.bench.nav import kind_of, shortest_of, world_files
     from wolfnav.planner.core import PLANNERS
     from wolfnav.world.scenario import load_scenario
-    import datetime as dt
 
     planners = [p.strip() for p in (args.planners or ",".join(DEFAULT_PLANNERS)).split(",") if p.strip()]
     bad = [p for p in planners if p not in PLANNERS]
@@ -119,8 +119,7 @@ def main(args: argparse.Namespace) -> int:
     if args.jobs < 1:
         raise InputError(f"must be at least 1, got {args.jobs}", field="--jobs")
     stamp = dt.datetime.now(dt.timezone.utc).strftime("%Y%m%dT%H%M%SZ")
-    folder = Path(args.out) / f"planning-worlds-{stamp}"
-    folder.mkdir(parents=True, exist_ok=True)
+    folder = Path(args.out) / f"planning-worlds-{stamp}"  # made only for worlds generated or unpacked there
     tasks = []
     for f in world_files(args, folder):
         sc = load_scenario(str(f))  # every world loads before any plan starts

@@ -7,9 +7,11 @@ import faulthandler
 import gc
 import logging
 import os
+import select
 import signal
 import sys
 import threading
+import time
 from typing import Callable
 
 from wolfnav.bus.config import BusOptions, add_bus_arguments
@@ -45,36 +47,49 @@ def _watch_stop_pipe(on_stop: Callable[[int], None]) -> int | None:
     until SIGKILL cut its file short; the cause was not found, so the stop no longer rests on
     signals alone. It happened again (2026-12-17) with this watcher in place, and its thread was
     not among the recorder's stacks: so the service's own loop also polls the pipe (the fd
-    returned, `stop_pipe_closed`), and a pipe the watcher cannot read is logged, not ignored."""
-    fd = os.environ.pop(STOP_PIPE_ENV, "")
-    if not fd:
+    returned, `stop_pipe_poll`), and a pipe the watcher cannot read is logged, not ignored."""
+    text = os.environ.pop(STOP_PIPE_ENV, "")
+    if not text:
         return None
     log = logging.getLogger("wolfnav.bus")
+    try:
+        fd = int(text)
+    except ValueError:
+        log.warning("stop pipe %r is not a file descriptor: the stop rests on signals", text)
+        return None
 
     def watch() -> None:
         try:
-            os.read(int(fd), 1)  # returns at end of file (or on a byte)
-        except (OSError, ValueError) as exc:  # not a pipe of ours: no stop by pipe
+            os.read(fd, 1)  # returns at end of file (or on a byte)
+        except OSError as exc:  # not a pipe of ours: no stop by pipe
             log.warning("stop pipe %s unreadable (%s): the stop rests on signals and the loop's poll", fd, exc)
             return
         on_stop(signal.SIGINT)
 
     threading.Thread(target=watch, name="stop-pipe", daemon=True).start()
-    try:
-        return int(fd)
-    except ValueError:
-        return None
+    return fd
 
 
-def stop_pipe_closed(fd: int | None) -> bool:
-    """Without blocking: has the launcher closed (or written to) the stop pipe? False without one."""
+def stop_pipe_poll(fd: int | None, on_stop: Callable[[int], None], every_s: float = 0.1) -> Callable[[], None]:
+    """A check for the service's loop to call as often as it likes: at most every `every_s` it looks,
+    without blocking, whether the launcher has closed (or written to) the stop pipe, and calls
+    on_stop if so. A no-op without a pipe."""
     if fd is None:
-        return False
-    import select
-    try:
-        return bool(select.select([fd], [], [], 0)[0])
-    except (OSError, ValueError):
-        return False
+        return lambda: None
+    last = [time.monotonic()]
+
+    def check() -> None:
+        now = time.monotonic()
+        if now - last[0] < every_s:
+            return
+        last[0] = now
+        try:
+            closed = bool(select.select([fd], [], [], 0)[0])
+        except (OSError, ValueError):
+            return
+        if closed:
+            on_stop(signal.SIGINT)
+    return check
 
 
 def _wait_for_gate(stop: threading.Event) -> bool:
@@ -85,7 +100,6 @@ def _wait_for_gate(stop: threading.Event) -> bool:
     fd = os.environ.pop(GATE_ENV, "")
     if not fd:
         return True
-    import select
     gate = int(fd)
     try:
         while not stop.is_set():
@@ -134,7 +148,7 @@ def run_service(service: str, args: argparse.Namespace, loop: Callable[[Node], i
     if not _wait_for_gate(stop):
         return 0  # stopped (or its launcher gone) before its turn came: no session was opened
     node = Node(service, options, strict=strict, default_mode=default_mode, stop=stop, token=token)
-    node.stop_check = lambda: stop_pipe_closed(stop_fd) and on_stop(signal.SIGINT)
+    node.stop_check = stop_pipe_poll(stop_fd, on_stop)
     opened.append(node)  # a stop before this line: next_event sees `stop` before it waits
     code = 1
     try:

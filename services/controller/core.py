@@ -435,9 +435,10 @@ class Controller:
         curvature as far as the yaw acceleration allows from the last command (five turn rates over
         ω ± ωa·Δt) and takes the one whose braking path meets the margin latest, then keeps the most
         clearance; the committed curvature wins ties (within 1 mm). A committed arc that halts clear
-        is kept: bending off it toward more room turned a robot into a box's lane (paper-dyn-4 seed 2). The speed profile is the same on every arc. Chaos run 45 braked straight on
-        into a wall after a stall under load; a disc 0.35 m off the line ahead is missed by 0.1 m
-        with the bend and hit 0.15 m deep without it (test_controller)."""
+        is kept: bending off it toward more room turned a robot into a box's lane (paper-dyn-4 seed
+        2). The speed profile is the same on every arc. Chaos run 45 braked straight on into a wall
+        after a stall under load; a disc 0.35 m off the line ahead is missed by 0.1 m with the bend
+        and hit 0.15 m deep without it (test_controller)."""
         lim, dt = self.config.limits, self.config.control_period_s
         if self._brake_from is None or inp.stamp_s < self._brake_from[0]:
             v_b, w_b = self._last_command if self._last_command is not None else inp.velocity

@@ -7,8 +7,9 @@ been quiet for `drain_quiet_s` (at most `drain_max_s`), drains the queue, writes
 as metadata, the summary and the index, logs the counts and exits 0. The quiet wait is for what is
 still on its way when the run ends: on a loaded machine the sim's messages reached the recorder up
 to 3 s of wall time after the controller's (a lockstep run ran ahead of its recording), and a
-recorder that closed at once lost the end of the run (bench nav: barn-203, large-0100). The `wolfnav` metadata record
-holds the namespace, every --meta and, under `params`, the resolved parameters (YAML).
+recorder that closed at once lost the end of the run (bench nav: barn-203, large-0100). The
+`wolfnav` metadata record holds the namespace, every --meta and, under `params`, the resolved
+parameters (YAML).
 """
 from __future__ import annotations
 
@@ -19,6 +20,7 @@ import os
 import queue
 import threading
 import time
+from dataclasses import replace
 
 from wolfnav.bus.node import Node
 from wolfnav.bus.service import add_service_arguments, run_service
@@ -59,8 +61,7 @@ def parse_meta(items: list[str]) -> dict[str, str]:
     return out
 
 
-def record(node: Node, path: str, flush_s: float, meta: dict[str, str],
-           params: RecorderParams = RecorderParams()) -> int:
+def record(node: Node, path: str, meta: dict[str, str], params: RecorderParams = RecorderParams()) -> int:
     wall_minus_mono = time.time_ns() - time.monotonic_ns()  # log_time: wall clock at arrival
     inbox: "queue.SimpleQueue[tuple[str, bytes, int]]" = queue.SimpleQueue()
     try:
@@ -69,7 +70,7 @@ def record(node: Node, path: str, flush_s: float, meta: dict[str, str],
                            types={"cmd_vel": node.key_type("cmd_vel")})
     except OSError as exc:
         raise InputError(exc.strerror or str(exc), source=path, field="--output") from None
-    rec = Recorder(writer, flush_s)
+    rec = Recorder(writer, params.flush_s)
     gate = threading.Lock()  # zenoh may call from several threads; and nothing counts after closing
     closing = False
 
@@ -95,13 +96,10 @@ def record(node: Node, path: str, flush_s: float, meta: dict[str, str],
     node.subscribe_raw("**", on_raw, history=True)
     node.declare_alive()  # only now: a lockstep sim holding for the recorder may go on
     log.info("recording %s into %s", f"{node.namespace}/**" if node.namespace else "**", path)
-    checked = time.monotonic()
     while not node.stop.is_set():
         take(0.05)
         rec.tick(time.monotonic_ns())
-        if time.monotonic() - checked >= 0.1:  # the launcher's stop pipe, polled here too (bus/service.py)
-            checked = time.monotonic()
-            node.stop_check()
+        node.stop_check()  # the launcher's stop pipe, polled here too (bus/service.py)
     # stopping: what is still on its way comes in until the bus is quiet (bounded), then nothing
     # more is taken and whatever is queued goes in
     t_stop = time.monotonic()
@@ -113,13 +111,8 @@ def record(node: Node, path: str, flush_s: float, meta: dict[str, str],
         log.info("stopping after %.1f s with messages still arriving", params.drain_max_s)
     with gate:
         closing = True
-    while True:
-        try:
-            item = inbox.get_nowait()
-        except queue.Empty:
-            break
-        with node.guard(item[0]):
-            rec.on_message(*item)
+    while take(0.0):
+        pass
     rec.finish()
     counts = ", ".join(f"{k} {rec.received[k]}/{rec.written[k]}" for k in sorted(rec.written))
     log.info("finished %s: received/written per key: %s", path, counts or "nothing")
@@ -146,14 +139,13 @@ def main(args: argparse.Namespace) -> int:
     path = args.output or default_path()
     params_file = params_path(args)
     params = load_section(params_file, "recorder", RecorderParams())
-    flush_s = params.flush_s
     if args.flush_s is not None:
         if not args.flush_s > 0:
             raise InputError(f"must be > 0, got {args.flush_s}", field="--flush-s")
-        flush_s = args.flush_s
+        params = replace(params, flush_s=args.flush_s)
     meta = parse_meta(args.meta)
     meta[PARAMS_META] = resolved_params(params_file, meta)  # a bad file fails here, before anything is written
     folder = os.path.dirname(path)
     if folder:
         os.makedirs(folder, exist_ok=True)
-    return run_service("recorder", args, lambda node: record(node, path, flush_s, meta, params), token=False)
+    return run_service("recorder", args, lambda node: record(node, path, meta, params), token=False)
