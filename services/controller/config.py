@@ -82,6 +82,7 @@ class ControllerConfig:
     prediction_growth_mps: float = param(0.1, "a predicted disc's radius grows this much per second ahead")
     stop_hypothesis: bool = param(True, "the braking check also holds every moving track still where it is now ...")
     stop_hypothesis_above_mps: float = param(0.8, "... while the robot is faster than this")
+    evade_escape: bool = param(True, "evading (every braking path run into): a pair's way out accelerated on its arc counts too")
     pass_margin_m: float = param(0.3, "every braking path run into: go on through if held on it keeps this much further off")
     tracking: TrackerConfig = param(TrackerConfig(), "the lidar tracker of moving obstacles (ours, tracking.py)")
     # a fresh tracker (a restarted controller) knows no mover yet: the speed is capped until it has this many scans
@@ -100,7 +101,7 @@ class ControllerConfig:
         for f in fields(self):
             value = getattr(self, f.name)
             if f.name in ("limits", "adaptive_speed", "path_offset", "predict_motion", "tracking", "stop_hypothesis",
-                          "braking_admissibility", "brake_steering"):
+                          "braking_admissibility", "brake_steering", "evade_escape"):
                 continue
             if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
                 raise InputError(f"must be a finite number, got {value!r}", field=f.name)

@@ -197,7 +197,7 @@ class Controller:
             return ok, contact
 
         ok, contact = admissible(clearance)
-        evade, backoff, passing, relaxed = None, None, False, False
+        evade, backoff, passing, relaxed, escaping = None, None, False, False, False
         if moving and cfg.braking_admissibility:
             tau = dt * np.arange(local.shape[1])
             pred = tracking.predicted_clearance(local[..., :2], tau, moving, inp.pose, reach_m,
@@ -252,10 +252,24 @@ class Controller:
                 # disc's lane, 0.2 m off its center)
                 ok, passing = rolling, True
             elif ok_static.any() and not ok.any():
-                # every pair free of static obstacles is (or may be) run into: the one whose braking
-                # path is run into last (time to act, for the obstacle too), then the one keeping furthest off
-                first = np.where(hit.any(axis=1), np.argmax(hit, axis=1), hit.shape[1])
-                evade = np.where(ok_static, first + np.clip(bc.min(axis=1), -1.0, 1.0) / 4.0, -np.inf)
+                # every pair free of static obstacles is (or may be) run into when braked. A pair whose
+                # way out (held, then accelerated on its arc: window.escape_rollout) meets nothing in the
+                # horizon goes on out through, chosen by the critics (paper-dyn-4 seed 0: braking
+                # along the lane of a disc halted the robot in it, and the disc ran into it). Else
+                # evade: the pair whose braking path or way out is run into last (time to act, for the
+                # obstacle too), then the one keeping furthest off.
+                first = np.where(hit.any(axis=1), np.argmax(hit, axis=1), np.inf)
+                least = bc.min(axis=1)
+                if cfg.evade_escape:
+                    out_first, out_least = self._escape_contact(v, w, static, hypotheses, inp.pose, reach_m, refine_m)
+                    clean = ok_static & np.isinf(out_first)
+                    if clean.any():
+                        ok, escaping = clean, True
+                    least = np.where(out_first > first, out_least, least)
+                    first = np.maximum(first, out_first)
+                if not escaping:
+                    first = np.minimum(first, hit.shape[1])  # none in the horizon: ties go to clearance
+                    evade = np.where(ok_static, first + np.clip(least, -1.0, 1.0) / 4.0, -np.inf)
 
         xi = None
         if any(isinstance(c, cr.AdaptiveSpeedCritic) for c in self.critics):
@@ -314,12 +328,28 @@ class Controller:
         return Output(inp.stamp_s, Status.OK, float(v[best]), float(w[best]), cand.poses[best],
                       reason=f"best of {int(ok.sum())} admissible / {v.size} candidates"
                              + (": every braking path is run into by a moving obstacle, going on through" if passing else "")
+                             + (": every braking path is run into by a moving obstacle, going out on a way that meets nothing"
+                                if escaping else "")
                              + (": every held-on pair meets a predicted mover, but this one halts outside its swept area"
                                 if relaxed else ""),
                       critics=scores,
                       local_goal=tuple(map(float, target)), xi=xi, candidates=cand, moving=moving)
 
     # -- helpers ----------------------------------------------------------------------------
+
+    def _escape_contact(self, v, w, static, moving, pose, reach_m: float, refine_m: float):
+        """Each candidate's way out (window.escape_rollout: held one period, then accelerated at va on
+        its turn rate): the step (N,) of its first contact with a static point or a predicted track
+        (+inf: none in the horizon), and its least clearance (N,). A contact is a pose within the
+        contact margin and nearer than now, as for the braking paths."""
+        cfg, dt = self.config, self.config.control_period_s
+        xy = window.escape_rollout(v, w, cfg.limits, dt, cfg.steps)
+        tau = dt * np.arange(xy.shape[1])
+        c = np.minimum(window.point_clearance(xy, static, reach_m, cfg.grid_resolution_m, refine_m),
+                       tracking.predicted_clearance(xy, tau, moving, pose, reach_m, cfg.prediction_growth_mps))
+        c -= cfg.robot_radius_m
+        hit = (c[:, 1:] <= cfg.contact_margin_m) & (c[:, 1:] < c[:, :1] - 1e-9)
+        return np.where(hit.any(axis=1), np.argmax(hit, axis=1).astype(float), np.inf), c.min(axis=1)
 
     def _staleness(self, inp: Input) -> str:
         limit = self.config.stale_after_s

@@ -115,6 +115,19 @@ def approach_speed(pose, goal, reach_m: float, lim: RobotLimits, radius_m: float
     return cap
 
 
+def escape_rollout(v: np.ndarray, w: np.ndarray, lim: RobotLimits, dt: float, steps: int) -> np.ndarray:
+    """Positions (N, steps + 1, 2) in the robot frame when each candidate (v, ω) is held one period
+    and the base then accelerates at va up to vmax at the same turn rate: the way out of a mover's
+    lane that a constant-speed rollout from a slow start does not show."""
+    k = np.arange(steps)
+    speed = np.minimum(lim.max_speed_mps, np.maximum(v, 0.0)[:, None] + lim.max_accel_mps2 * dt * k[None, :])
+    theta = w[:, None] * (k * dt)[None, :]
+    xy = np.zeros((v.shape[0], steps + 1, 2))
+    np.cumsum(speed * dt * np.cos(theta), axis=1, out=xy[:, 1:, 0])
+    np.cumsum(speed * dt * np.sin(theta), axis=1, out=xy[:, 1:, 1])
+    return xy
+
+
 def brake_rollout(v: float, w: float, lim: RobotLimits, dt: float, steps: int,
                   keep_curvature: bool = False) -> np.ndarray:
     """Poses (steps + 1, 3) in the robot frame while braking at the limits from (v, ω)."""

@@ -138,9 +138,9 @@ def test_goes_on_through_rather_than_stopping_in_a_tracks_way(margin):
     # The robot at 1.2 m/s; a disc comes down 2.1 m ahead at 0.5 m/s, 2.9 m off the robot's line. Every
     # braking path (1.9 m) ends in its lane and is run into; held on at 1.2 m/s the robot is across
     # long before the disc gets there. With pass_margin_m 0.3 it goes on through, with a margin no
-    # pair can keep it evades (brakes).
+    # pair can keep (and no way out counted: the next test) it evades (brakes).
     world = World(walls=ROOM, movers=[(3.8, 3.6, 0.3, 0.0, -0.5)])
-    ctrl = make_controller("idwa", ControllerConfig(pass_margin_m=margin))
+    ctrl = make_controller("idwa", ControllerConfig(pass_margin_m=margin, evade_escape=False))
     path = [(0.0, 0.0), (11.0, 0.0)]
     for k in range(15):
         t = 0.1 * k
@@ -148,6 +148,24 @@ def test_goes_on_through_rather_than_stopping_in_a_tracks_way(margin):
     assert out.moving
     if margin < 1.0:
         assert out.status == "ok" and "going on through" in out.reason and out.v >= 1.1
+    else:
+        assert out.status == "no_admissible" and "evading" in out.reason
+
+
+@pytest.mark.parametrize("escape", [True, False])
+def test_with_every_braking_path_run_into_a_pair_whose_way_out_meets_nothing_goes_on(escape):
+    # The scene above with going on through ruled out (pass margin 100 m): every braking path halts in
+    # the disc's lane. Counting each pair's way out (held, then accelerated on its arc), the robot goes
+    # on at speed and is across before the disc comes; on braking paths alone it evades, braking
+    # (paper-dyn-4: halted so in a disc's lane, it was run into).
+    world = World(walls=ROOM, movers=[(3.8, 3.6, 0.3, 0.0, -0.5)])
+    ctrl = make_controller("idwa", ControllerConfig(pass_margin_m=100.0, evade_escape=escape))
+    path = [(0.0, 0.0), (11.0, 0.0)]
+    for k in range(15):
+        t = 0.1 * k
+        out = ctrl.step(tracking_input(world, (1.2 * t, 0.0, 0.0), t, path, v=1.2))
+    if escape:
+        assert out.status == "ok" and "going out on a way that meets nothing" in out.reason and out.v >= 1.1
     else:
         assert out.status == "no_admissible" and "evading" in out.reason
 
