@@ -32,7 +32,7 @@ def test_rasterize_disc_rotated_box_walls_and_moving():
     assert _occ(g, 3.0, 3.0) and _occ(g, 3.9, 3.0) and _occ(g, 3.0, 2.1)
     assert not _occ(g, 4.1, 3.0) and not _occ(g, 3.75, 3.75)  # outside the disc (0.75 sqrt 2 > 1)
     area = np.count_nonzero(g.data[1:120, 1:120] == 100) * 0.05 ** 2  # the disc's quadrant of the map
-    assert area == pytest.approx(math.pi, rel=0.02)
+    assert area == pytest.approx(math.pi, rel=0.02)  # a disc: the center rule
     # the box's long axis runs along the diagonal: (7 + 1.2 cos 45, 7 + 1.2 sin 45) is in,
     # the same distance across the axis is out
     d = 1.2 / math.sqrt(2)
@@ -43,6 +43,32 @@ def test_rasterize_disc_rotated_box_walls_and_moving():
     assert np.all(g.data[:, 0] == 100) and np.all(g.data[:, -1] == 100)
     assert np.all(g.data[1:-1, 1:-1][:5, :5] == 0)
     assert set(np.unique(g.data)) == {0, 100}
+
+
+@pytest.mark.parametrize("angle", [0.0, 0.3, math.pi / 4, 1.1])
+def test_every_point_of_a_box_is_in_an_occupied_cell_and_a_door_on_cell_lines_stays_open(angle):
+    # a plan that keeps the robot's radius from the occupied cells keeps it from a box only if the
+    # cells cover it: the centre rule left boxes' sides and corners up to 3 cm outside
+    sc = _scenario([
+        dict(kind="box", center=(3.013, 4.021), size=(1.7, 0.23), angle_rad=angle),
+        dict(kind="box", center=(2.25, 8.0), size=(4.5, 0.2), angle_rad=0.0),  # a door [4.5, 5.0] at y = 8
+        dict(kind="box", center=(7.75, 8.0), size=(5.5, 0.2), angle_rad=0.0),
+    ])
+    g = rasterize(sc, 0.05)
+    rng = np.random.default_rng(3)
+    for ob in sc.obstacles:
+        u = rng.uniform(-0.5, 0.5, (4000, 2)) * ob.size
+        u[:200, 0] = np.sign(u[:200, 0]) * 0.5 * ob.size[0]  # the edges and corners too
+        u[200:400, 1] = np.sign(u[200:400, 1]) * 0.5 * ob.size[1]
+        c, s_ = math.cos(ob.angle_rad), math.sin(ob.angle_rad)
+        pts = ob.center + u @ np.array([[c, s_], [-s_, c]])
+        pts = pts[np.all(np.abs((pts - g.origin) / g.resolution_m - np.round((pts - g.origin) / g.resolution_m)) > 1e-6,
+                         axis=1)]  # a point on a cell line belongs to two cells: leave those out
+        rc = g.world_to_cell(pts)
+        assert np.all(g.data[rc[:, 0], rc[:, 1]] == 100), ob
+    cols = np.arange(int(round((4.5 + 1.0) / 0.05)), int(round((5.0 + 1.0) / 0.05)))
+    row = int(round((8.0 + 1.0) / 0.05))
+    assert np.all(g.data[row, cols] == 0) and g.data[row, cols[0] - 1] == 100 and g.data[row, cols[-1] + 1] == 100
 
 
 def test_rasterize_rejects_bad_resolution():
