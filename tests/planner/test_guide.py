@@ -35,4 +35,9 @@ def test_compiled_and_python_astar_agree_and_unreachable_means_no_way():
     assert cells is not None and [10, 7] in cells.tolist()
     assert all(free[r, c] for r, c in cells)
     steps = np.abs(np.diff(cells, axis=0))
-    assert steps.max() == 1  # 8-connected
+    assert steps.max() == 2 and (steps.min(axis=1) <= 1).all()  # 16-connected: the grid's 8 and knight moves
+    for (r0, c0), (r1, c1) in zip(cells[:-1], cells[1:]):  # a knight move's two side cells are free too
+        if abs(r1 - r0) + abs(c1 - c0) == 3:
+            mr, mc = (r0 + r1) // 2 if abs(r1 - r0) == 2 else None, (c0 + c1) // 2 if abs(c1 - c0) == 2 else None
+            sides = [(mr, c0), (mr, c1)] if mr is not None else [(r0, mc), (r1, mc)]
+            assert all(free[r, c] for r, c in sides)
