@@ -47,6 +47,13 @@ def refine(points: np.ndarray, cost_of_points: BatchPathCost, step_m: float, min
     feasible path, more than any feasible path up to twice the straight line for an infeasible
     one) a feasible path stays feasible and only gets shorter: vertices slide to the inflated
     obstacles' edges, which shortcutting alone cannot do.
+
+    A move changes only the two segments at its vertex, and the path cost is a sum over segments
+    (plus a flag once per path with a sample inside, which a feasible path has not): so on a
+    feasible path each move is costed as those two segments, a 3-point path, against the same two
+    before it, not as the whole path (on a 76 m path of 9 vertices, 4 x fewer samples). A segment's
+    samples do not depend on the batch it is in, so the costs are those of the whole path up to the
+    order of the sums. An infeasible path is costed whole, as the flag needs.
     """
     P = np.array(points, dtype=float)
     inner = len(P) - 2
@@ -57,9 +64,23 @@ def refine(points: np.ndarray, cost_of_points: BatchPathCost, step_m: float, min
     moves = np.repeat(np.arange(1, inner + 1), len(_DIRECTIONS))
     offsets = np.tile(_DIRECTIONS, (inner, 1))
     rows = np.arange(len(moves))
+    # the flag-free cost of a path is its segments' sum: cost(P) - sum(costs of P's segments) = 0
+    local = _segments_sum_is_cost(P, cost_of_points, best)
     for _ in range(max_rounds):
         if step < min_step_m:
             break
+        if local:
+            windows = np.stack([P[moves - 1], P[moves] + step * offsets, P[moves + 1]], axis=1)
+            before = cost_of_points(np.stack([P[:-2], P[1:-1], P[2:]], axis=1))  # (inner,) vertex i's two segments
+            delta = cost_of_points(windows) - before[moves - 1]
+            i = int(np.argmin(delta))
+            if delta[i] < -1e-9:
+                P = P.copy()
+                P[moves[i]] += step * offsets[i]
+                best += float(delta[i])
+            else:
+                step *= 0.5
+            continue
         cand = np.repeat(P[None], len(moves), axis=0)
         cand[rows, moves] += step * offsets
         costs = cost_of_points(cand)
@@ -69,3 +90,9 @@ def refine(points: np.ndarray, cost_of_points: BatchPathCost, step_m: float, min
         else:
             step *= 0.5
     return P
+
+
+def _segments_sum_is_cost(P: np.ndarray, cost_of_points: BatchPathCost, whole: float) -> bool:
+    """True when the path's cost is the sum of its segments' costs (no once-per-path flag in it)."""
+    segs = cost_of_points(np.stack([P[:-1], P[1:]], axis=1))
+    return bool(abs(float(segs.sum()) - whole) <= 1e-9 * max(1.0, abs(whole)))
