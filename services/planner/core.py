@@ -73,7 +73,9 @@ class PlannerConfig:
     # the guided planners (GUIDED): wolfnav.costmap's zones instead of the margin, and the guide's pack
     inflation_radius_m: float = param(0.55, "R, end of the soft zone (at least robot radius + 0.1 m)")
     cost_scaling_factor: float = param(20.0, "k [1/m] of the soft cost exp(-k (d - r)); Nav2 default 10: README")
-    soft_weight: float = param(1.0, "path cost per metre at soft cost 1")
+    soft_weight: float = param(0.3, "path cost per metre at soft cost 1 (README: 1 made doorway plans 3 % long)")
+    guided_iterations: int = param(30, "K of the guided planners: the pack starts on a feasible guide, and over 50 "
+                                       "BARN and 50 doorway worlds K = 30 gave K = 100's lengths at half the time", min=1)
     guide_seed: float = param(0.5, "this fraction of the pack starts on the guide (jittered), the rest uniform")
     # the optimizers' own constants: gsgwo's for gsgwo and gsgwo-guided (gsgwo-paper and gwo are the
     # paper's fixed references, Table 2), pso's for pso
@@ -370,7 +372,7 @@ def guided_plan(grid: Grid | None, start, goal, planner: str, seed: int, config:
     k = min(n, max(1, round(config.guide_seed * n)))
     init[:k] = np.clip(rng.uniform(-0.1, 0.1, size=(k, 2 * W)) * half, lower, upper)
     init[0] = np.clip(0.0, lower, upper)
-    res = optimizers.optimize(PLANNERS[planner], cost, lower, upper, n, config.iterations, rng, init,
+    res = optimizers.optimize(PLANNERS[planner], cost, lower, upper, n, config.guided_iterations, rng, init,
                               config.optimizer_config(planner), plan_budget(config, t0))
     # row 0 of the pack is the guide and the optimizer returns the best it evaluated, so P costs at
     # most the guide's cost; post-processing never adds cost. (Infeasible only if the guide were.)

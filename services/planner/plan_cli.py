@@ -15,7 +15,7 @@ from pathlib import Path
 
 from wolfnav.errors import InputError
 from wolfnav.params import add_params_argument, load_section, params_path
-from wolfnav.planner.core import PARAMS_SKIP, PLANNERS, PlannerConfig, PlanResult
+from wolfnav.planner.core import GUIDED, PARAMS_SKIP, PLANNERS, PlannerConfig, PlanResult
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
@@ -38,7 +38,8 @@ def add_search_arguments(p: argparse.ArgumentParser) -> None:
     """W, N, K and the budgets, over the parameters file's planner section (shared with `wolfnav planner`)."""
     p.add_argument("--waypoints", type=int, metavar="W", help="intermediate path nodes (default 5)")
     p.add_argument("--population", type=int, metavar="N", help="pack size (default 20)")
-    p.add_argument("--iterations", type=int, metavar="K", help="iterations (default 100)")
+    p.add_argument("--iterations", type=int, metavar="K",
+                   help="iterations (default 100; the guided planners 30, which this sets too)")
     p.add_argument("--max-evaluations", type=int, metavar="E",
                    help="budget per plan in cost evaluations (default 0: K and the restarts decide)")
     p.add_argument("--budget-ms", type=float, metavar="MS",
@@ -57,6 +58,8 @@ def search_config(args: argparse.Namespace, params_file: str | None) -> PlannerC
         if not (math.isfinite(value) and value >= low):
             raise InputError(f"must be >= {low}, got {value}", field="--" + name.replace("_", "-"))
         config = replace(config, **{name: value})
+        if name == "iterations":
+            config = replace(config, guided_iterations=value)
     return config
 
 
@@ -153,7 +156,7 @@ def main(args: argparse.Namespace) -> int:
     else:
         which = "raw optimizer path" if args.raw else "post-processed path"
         print(f"{name}: {args.planner} seed {args.seed}, {config.waypoints} waypoints, "
-              f"N={config.population}, K={config.iterations}, grid {grid.width}x{grid.height} at {grid.resolution_m:g} m")
+              f"N={config.population}, K={config.guided_iterations if args.planner in GUIDED else config.iterations}, grid {grid.width}x{grid.height} at {grid.resolution_m:g} m")
         if result.feasible:
             print(f"feasible, {which}: {doc['length_m']:.3f} m (raw {result.length_m:.3f} m, "
                   f"fitness {result.fitness:.3f}), {result.time_ms:.1f} ms (+ {load_ms:.0f} ms load), "
