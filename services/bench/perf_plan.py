@@ -4,7 +4,9 @@ The clearance field is computed once per map and cached, so it is timed apart ("
 as the planner service pays it once per `map` message, not per plan; so is the path-cost kernel's
 load (numba: import and cache load, or a compile after pathcost.py changed), paid once per process.
 Two rows time a whole fresh process (imports, map, first gsgwo plan) with and without the kernel,
-as a one-shot `wolfnav plan` pays it. Target: a plan < 100 ms.
+as a one-shot `wolfnav plan` pays it. Target: a plan < 100 ms. Two rows time gsgwo-guided as the
+planner service pays it (the map prepared): paper-s1 (12 m) and three generated 60 m x 60 m `large`
+maps; targets p99 <= 50 ms and <= 200 ms.
 Each row's note gives the restarts among its seeds, the process CPU time per plan (less sensitive
 than wall time to other jobs on a shared machine) and the 1-minute load average after the row:
 wall times scale with the load, so compare rows measured side by side.
@@ -60,6 +62,49 @@ def measure(quick: bool) -> list[dict]:
                      "p99": round(p["p99"], 2), "unit": "ms", "target": "< 100 ms" if planner.startswith("gsgwo") else "",
                      "note": f"{samples} seeds, {restarts} with a restart (in p99); CPU time median "
                              f"{pc['median']:.1f} p99 {pc['p99']:.1f} ms; load {os.getloadavg()[0]:.2f}"})
+    rows += _guided_rows(grid, scenario, config, samples, quick)
+    return rows
+
+
+def _guided_rows(grid, scenario, config, samples: int, quick: bool) -> list[dict]:
+    """The planner service's plan time (map prepared) for gsgwo-guided: paper-s1 (12 m) and 60 m x 60 m
+    generated `large` maps (worlds.large at size 60, d = 0.5, world seeds 0..2)."""
+    import numpy as np
+
+    from wolfnav.bench import worlds
+    from wolfnav.mapserver.raster import rasterize
+    from wolfnav.planner import guide
+    from wolfnav.planner.core import create_plan
+    from wolfnav.world.scenario import parse_scenario
+
+    guide.warm_up()
+    maps = [("12 m paper-s1", [(grid, scenario)], samples, "p99 <= 50 ms")]
+    big = []
+    for k in range(1 if quick else 3):
+        w = worlds.large(np.random.default_rng([worlds.KINDS.index("large"), k]), 0.5, size=60.0)
+        text = worlds.to_toml(f"large60-{k}", "60 m perf map", w, None)
+        sc = parse_scenario(__import__("tomllib").loads(text), source=f"large60-{k}")
+        big.append((rasterize(sc, 0.05), sc))
+    count = "/".join(str(len(sc.static_obstacles)) for _, sc in big)
+    maps.append((f"60 m generated large ({count} obstacles)", big, 3 if quick else 10, "p99 <= 200 ms"))
+    rows = []
+    for label, problems, seeds, target in maps:
+        times, cpu, first = [], [], []
+        for g, sc in problems:
+            t = time.perf_counter()
+            create_plan(g, sc.robot.start, sc.robot.goal, "gsgwo-guided", 0, config)  # the map's first plan
+            first.append(time.perf_counter() - t)
+            for seed in range(1, seeds + 1):
+                t, c = time.perf_counter(), time.process_time()
+                create_plan(g, sc.robot.start, sc.robot.goal, "gsgwo-guided", seed, config)
+                times.append(time.perf_counter() - t)
+                cpu.append(time.process_time() - c)
+        p, pc = percentiles(times, scale=1e3), percentiles(cpu, scale=1e3)
+        rows.append({"metric": f"plan gsgwo-guided, {label} {problems[0][0].width}x{problems[0][0].height}, prepared map",
+                     "median": round(p["median"], 2), "p99": round(p["p99"], 2), "unit": "ms", "target": target,
+                     "note": f"{len(times)} plans over {len(problems)} map(s); first plan on a map (prepare included) "
+                             f"max {max(first) * 1e3:.0f} ms; CPU time median {pc['median']:.1f} p99 {pc['p99']:.1f} ms; "
+                             f"load {os.getloadavg()[0]:.2f}"})
     return rows
 
 

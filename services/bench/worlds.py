@@ -152,8 +152,11 @@ def doorways(rng: np.random.Generator, d: float) -> World:
     return w
 
 
-def large(rng: np.random.Generator, d: float) -> World:
-    size = float(rng.uniform(30.0, 60.0))
+def large(rng: np.random.Generator, d: float, size: float | None = None) -> World:
+    """size: the map's side instead of the drawn one (the draw is made anyway, so the rest of the
+    world follows the same generator state; `wolfnav bench perf --only plan` times 60 m maps)."""
+    drawn = float(rng.uniform(30.0, 60.0))
+    size = drawn if size is None else float(size)
     count = int(round((50 + 250 * d) * rng.uniform(0.9, 1.1)))
     count = min(max(count, 50), 300)
     w = World([0.0, 0.0, size, size], [2.0, 2.0], [size - 2.0, size - 2.0])
