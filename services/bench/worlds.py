@@ -152,13 +152,14 @@ def doorways(rng: np.random.Generator, d: float) -> World:
     return w
 
 
-def large(rng: np.random.Generator, d: float, size: float | None = None) -> World:
-    """size: the map's side instead of the drawn one (the draw is made anyway, so the rest of the
-    world follows the same generator state; `wolfnav bench perf --only plan` times 60 m maps)."""
+def large(rng: np.random.Generator, d: float, size: float | None = None, count: int | None = None) -> World:
+    """size, count: the map's side and obstacle count instead of the drawn ones (the draws are made
+    anyway, so the rest of the world follows the same generator state; `wolfnav bench perf --only
+    plan` times 60 m maps, `wolfnav bench scaling` varies both)."""
     drawn = float(rng.uniform(30.0, 60.0))
     size = drawn if size is None else float(size)
-    count = int(round((50 + 250 * d) * rng.uniform(0.9, 1.1)))
-    count = min(max(count, 50), 300)
+    drawn_count = int(round((50 + 250 * d) * rng.uniform(0.9, 1.1)))
+    count = min(max(drawn_count, 50), 300) if count is None else int(count)
     w = World([0.0, 0.0, size, size], [2.0, 2.0], [size - 2.0, size - 2.0])
     while len(w.obstacles) < count:
         x, y = rng.uniform(0.5, size - 0.5, 2)

@@ -1,0 +1,196 @@
+"""`wolfnav bench scaling`: how a cost grows with the work, as figures (PNG) and JSON.
+
+    wolfnav bench scaling                      # every figure below
+    wolfnav bench scaling --only plan          # one of: plan, control
+    wolfnav bench scaling --quick              # small sizes, few samples (the test's form)
+
+- plan: gsgwo-guided's plan time on a prepared map (as the planner service pays it) and its length
+  over the world's recorded shortest, against the map's side (12, 30, 60 m squares at 0.05 m, the
+  obstacle density of the `large` kind held at 0.05 per square metre) and against the obstacle
+  count (a 30 m square with 25 to 300 obstacles). Worlds from `wolfnav.bench.worlds.large` at
+  world seeds 0..2, each planned at seeds 1..5 after its first plan.
+- control: one IDWA step with motion prediction (420 candidates x 30 steps), against the lidar's
+  beams (360, 720, 1440, three movers in view) and against the movers in view (0 to 12, 360
+  beams), in `perf_control`'s room.
+
+Times are the process CPU time per call (time.process_time), which other jobs on the machine
+change less than the wall time; medians and p99 over the samples. The JSON holds every series
+and the machine.
+"""
+from __future__ import annotations
+
+import argparse
+import math
+import time
+import tomllib
+from pathlib import Path
+
+import numpy as np
+
+from wolfnav.bench.report import Progress, percentiles, write_json
+from wolfnav.errors import InputError
+
+FIGURES = ("plan", "control")
+DENSITY_PER_M2 = 0.05  # obstacles per square metre: `large` at d = 0.5 has 175 on 45 m on average, ~0.09
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--only", action="append", default=[], metavar="FIGURE",
+                   help=f"only these figures ({', '.join(FIGURES)}; default all)")
+    p.add_argument("--quick", action="store_true", help="small sizes and few samples (for tests)")
+    p.add_argument("--out", default="logs/bench", help="folder for the JSON and PNGs (default logs/bench)")
+    p.add_argument("--no-plot", action="store_true", help="skip the PNGs")
+
+
+def _world(side_m: float, count: int, seed: int):
+    """A `large` world of the given side and obstacle count, parsed, with its recorded shortest path."""
+    from wolfnav.bench import worlds
+    from wolfnav.bench.pathcheck import shortest_length
+    from wolfnav.world.scenario import parse_scenario
+
+    rng = np.random.default_rng([worlds.KINDS.index("large"), 1000 + seed])
+    w = worlds.large(rng, 0.5, size=side_m, count=count)
+    name = f"scaling-{side_m:g}m-{count}-{seed}"
+    scenario = parse_scenario(tomllib.loads(worlds.to_toml(name, "bench scaling", w, None)), source=name)
+    return scenario, shortest_length(scenario)[0]
+
+
+def plan_series(points: list[tuple[float, int]], world_seeds: int, plan_seeds: int, progress: Progress) -> list[dict]:
+    """Per (side, count): CPU ms median / p99 of the plans on prepared maps, and the mean length ratio."""
+    from wolfnav.mapserver.raster import rasterize
+    from wolfnav.planner import guide, pathcost
+    from wolfnav.planner.core import PlannerConfig, create_plan
+
+    pathcost.warm_up()
+    guide.warm_up()
+    config = PlannerConfig()
+    out = []
+    for side, count in points:
+        cpu, ratios, first, cells = [], [], [], 0
+        for ws in range(world_seeds):
+            scenario, shortest = _world(side, count, ws)
+            grid = rasterize(scenario, 0.05)
+            cells = grid.width * grid.height
+            start, goal = scenario.robot.start, scenario.robot.goal
+            c = time.process_time()
+            create_plan(grid, start, goal, "gsgwo-guided", 0, config)  # the map's first plan
+            first.append(time.process_time() - c)
+            for seed in range(1, plan_seeds + 1):
+                c = time.process_time()
+                r = create_plan(grid, start, goal, "gsgwo-guided", seed, config)
+                cpu.append(time.process_time() - c)
+                if r.feasible and math.isfinite(shortest) and shortest > 0:
+                    ratios.append(r.post_length_m / shortest)
+            progress.step(note=f"plan {side:g} m, {count} obstacles")
+        p = percentiles(cpu, scale=1e3)
+        out.append({"side_m": side, "obstacles": count, "cells": cells, "cpu_ms_median": p["median"],
+                    "cpu_ms_p99": p["p99"], "first_plan_cpu_ms_max": max(first) * 1e3,
+                    "length_ratio_mean": float(np.mean(ratios)) if ratios else math.nan,
+                    "feasible": f"{len(ratios)}/{len(cpu)}"})
+    return out
+
+
+def control_series(beams: list[int], movers: list[int], steps: int, progress: Progress) -> dict:
+    """Control step CPU ms against beams (3 movers) and against movers (360 beams)."""
+    from wolfnav.bench.perf_control import room, room_scan
+    from wolfnav.controller import ControllerConfig, Input, make_controller
+
+    def one(n_beams: int, n_movers: int) -> dict:
+        rng = np.random.default_rng(7)
+        cfg = ControllerConfig(predict_motion=True)
+        ctrl = make_controller("idwa", cfg)
+        path, discs = room(rng)
+        # movers on a ring 2.5 m out, each to and fro across it at 0.3 to 0.5 m/s
+        ang = 2 * math.pi * np.arange(n_movers) / max(n_movers, 1)
+        mv = np.array([(2.5 * math.cos(a), 2.5 * math.sin(a), 0.25, -0.4 * math.sin(a), 0.4 * math.cos(a), 10.0 + k)
+                       for k, a in enumerate(ang)]).reshape(-1, 6)
+        cpu, tracked, th = [], [], 0.0
+        for k in range(steps + 20):
+            v = float(rng.uniform(0.0, cfg.limits.max_speed_mps))
+            w = float(rng.uniform(-cfg.limits.max_yaw_rate_rps, cfg.limits.max_yaw_rate_rps))
+            th += 0.1 * float(rng.uniform(-0.5, 0.5))
+            t = 0.1 * k
+            inp = Input(t, (0.0, 0.0, th), (v, w), room_scan((0.0, 0.0, th), t, discs, mv, n_beams), None, path)
+            ctrl.progress.reset()  # the robot stays put: no recovery may start
+            c = time.process_time()
+            out = ctrl.step(inp)
+            if k >= 20:
+                cpu.append(time.process_time() - c)
+                tracked.append(len(out.moving or []))
+        p = percentiles(cpu, scale=1e3)
+        progress.step(note=f"control {n_beams} beams, {n_movers} movers")
+        return {"beams": n_beams, "movers": n_movers, "cpu_ms_median": p["median"], "cpu_ms_p99": p["p99"],
+                "tracked_mean": float(np.mean(tracked))}
+
+    return {"beams": [one(b, 3) for b in beams], "movers": [one(360, m) for m in movers]}
+
+
+def plot(kind: str, data, path: Path) -> None:
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, 2, figsize=(10, 4))
+    if kind == "plan":
+        for ax, key, series, label in ((axes[0], "side_m", data["by_side"], "map side [m]"),
+                                       (axes[1], "obstacles", data["by_count"],
+                                        f"obstacles ({data['count_side_m']:g} m map)")):
+            x = [s[key] for s in series]
+            ax.plot(x, [s["cpu_ms_median"] for s in series], "o-", label="median")
+            ax.plot(x, [s["cpu_ms_p99"] for s in series], "s--", label="p99")
+            ax.set_xlabel(label)
+            ax.set_ylabel("plan CPU time [ms], map prepared")
+            twin = ax.twinx()
+            twin.plot(x, [s["length_ratio_mean"] for s in series], "^:", color="tab:green", label="length / shortest")
+            twin.set_ylabel("mean length / shortest", color="tab:green")
+            ax.legend(loc="upper left")
+        fig.suptitle("gsgwo-guided plan time and length against the work")
+    else:
+        for ax, key, series, label in ((axes[0], "beams", data["beams"], "lidar beams (3 movers)"),
+                                       (axes[1], "movers", data["movers"], "movers in view (360 beams)")):
+            x = [s[key] for s in series]
+            ax.plot(x, [s["cpu_ms_median"] for s in series], "o-", label="median")
+            ax.plot(x, [s["cpu_ms_p99"] for s in series], "s--", label="p99")
+            ax.set_xlabel(label)
+            ax.set_ylabel("control step CPU time [ms]")
+            ax.legend(loc="upper left")
+        fig.suptitle("IDWA step with motion prediction, 420 candidates x 30 steps")
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+
+
+def main(args: argparse.Namespace) -> int:
+    only = [f.strip() for item in args.only for f in item.split(",") if f.strip()] or list(FIGURES)
+    bad = [f for f in only if f not in FIGURES]
+    if bad:
+        raise InputError(f"unknown figure(s) {', '.join(bad)}; choose from {', '.join(FIGURES)}", field="--only")
+    q = args.quick
+    sides = [12.0, 20.0] if q else [12.0, 30.0, 60.0]
+    counts = [10, 40] if q else [25, 50, 100, 200, 300]
+    count_side = 20.0 if q else 30.0
+    world_seeds, plan_seeds = (1, 2) if q else (3, 5)
+    beams, movers, steps = ([360, 720], [0, 3], 20) if q else ([360, 720, 1440], [0, 3, 6, 12], 200)
+    total = (("plan" in only) * world_seeds * (len(sides) + len(counts))
+             + ("control" in only) * (len(beams) + len(movers)))
+    progress = Progress(total, "scaling")
+    payload: dict = {"quick": q}
+    if "plan" in only:
+        by_side = plan_series([(s, max(1, round(DENSITY_PER_M2 * s * s))) for s in sides], world_seeds, plan_seeds,
+                              progress)
+        by_count = plan_series([(count_side, c) for c in counts], world_seeds, plan_seeds, progress)
+        payload["plan"] = {"by_side": by_side, "by_count": by_count, "count_side_m": count_side}
+    if "control" in only:
+        payload["control"] = control_series(beams, movers, steps, progress)
+    path = write_json("scaling", payload, args.out)
+    for kind in ("plan", "control"):
+        if kind in payload:
+            for row in (payload[kind]["by_side"] + payload[kind]["by_count"] if kind == "plan"
+                        else payload[kind]["beams"] + payload[kind]["movers"]):
+                print(kind, " ".join(f"{k}={v:.3g}" if isinstance(v, float) else f"{k}={v}" for k, v in row.items()))
+            if not args.no_plot:
+                png = path.with_name(path.stem + f"-{kind}.png")
+                plot(kind, payload[kind], png)
+                print(f"written {png}")
+    print(f"written {path}")
+    return 0

@@ -1,0 +1,35 @@
+"""`wolfnav bench scaling --quick`: the reduced form of the scaling study (issue 19's figures)."""
+import argparse
+import json
+
+import pytest
+
+from wolfnav.bench import scaling
+from wolfnav.errors import InputError
+
+
+def _args(*argv):
+    p = argparse.ArgumentParser()
+    scaling.add_arguments(p)
+    return p.parse_args([str(a) for a in argv])
+
+
+def test_quick_scaling_writes_every_series_and_its_figures(tmp_path, capsys):
+    assert scaling.main(_args("--quick", "--out", tmp_path)) == 0
+    (doc_path,) = tmp_path.glob("scaling-*.json")
+    doc = json.loads(doc_path.read_text())
+    assert [s["side_m"] for s in doc["plan"]["by_side"]] == [12.0, 20.0]
+    assert [s["obstacles"] for s in doc["plan"]["by_count"]] == [10, 40]
+    for s in doc["plan"]["by_side"] + doc["plan"]["by_count"]:
+        assert s["feasible"] == "2/2" and 0.98 < s["length_ratio_mean"] < 1.1 and s["cpu_ms_p99"] >= s["cpu_ms_median"] > 0
+    assert [s["beams"] for s in doc["control"]["beams"]] == [360, 720]
+    assert [s["movers"] for s in doc["control"]["movers"]] == [0, 3]
+    assert doc["control"]["movers"][0]["tracked_mean"] == 0 < doc["control"]["movers"][1]["tracked_mean"]
+    for kind in ("plan", "control"):
+        assert doc_path.with_name(doc_path.stem + f"-{kind}.png").stat().st_size > 10_000
+    assert "written" in capsys.readouterr().out
+
+
+def test_an_unknown_figure_is_refused_by_name():
+    with pytest.raises(InputError, match="sim"):
+        scaling.main(_args("--only", "sim", "--quick"))
