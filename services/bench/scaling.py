@@ -7,14 +7,17 @@
 - plan: gsgwo-guided's plan time on a prepared map (as the planner service pays it) and its length
   over the world's recorded shortest, against the map's side (12, 30, 60 m squares at 0.05 m, the
   obstacle density of the `large` kind held at 0.05 per square metre) and against the obstacle
-  count (a 30 m square with 25 to 300 obstacles). Worlds from `wolfnav.bench.worlds.large` at
+  count (a 60 m square with 50 to 300 obstacles, the `large` kind's range; denser 30 m squares
+  of boxes up to 3 m have no way through). Worlds from `wolfnav.bench.worlds.large` at
   world seeds 0..2, each planned at seeds 1..5 after its first plan.
 - control: one IDWA step with motion prediction (420 candidates x 30 steps), against the lidar's
   beams (360, 720, 1440, three movers in view) and against the movers in view (0 to 12, 360
   beams), in `perf_control`'s room.
 
-Times are the process CPU time per call (time.process_time), which other jobs on the machine
-change less than the wall time; medians and p99 over the samples. The JSON holds every series
+Plan times are the process CPU time per call (time.process_time), which other jobs on the
+machine change less than the wall time; control steps are timed on the wall clock as
+`perf_control` does (numpy's helper threads make a process's CPU time overstate a step by about
+half); medians and p99 over the samples. The JSON holds every series
 and the machine.
 """
 from __future__ import annotations
@@ -43,16 +46,25 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def _world(side_m: float, count: int, seed: int):
-    """A `large` world of the given side and obstacle count, parsed, with its recorded shortest path."""
+    """A `large` world of the given side and obstacle count that has a path for the robot (drawn
+    again from the same generator until it has, as `wolfnav scenarios generate` does), parsed, with
+    the length of its checked shortest path."""
     from wolfnav.bench import worlds
     from wolfnav.bench.pathcheck import shortest_length
     from wolfnav.world.scenario import parse_scenario
 
     rng = np.random.default_rng([worlds.KINDS.index("large"), 1000 + seed])
-    w = worlds.large(rng, 0.5, size=side_m, count=count)
     name = f"scaling-{side_m:g}m-{count}-{seed}"
-    scenario = parse_scenario(tomllib.loads(worlds.to_toml(name, "bench scaling", w, None)), source=name)
-    return scenario, shortest_length(scenario)[0]
+    for _ in range(worlds.MAX_ATTEMPTS):
+        w = worlds.large(rng, 0.5, size=side_m, count=count)
+        try:
+            scenario = parse_scenario(tomllib.loads(worlds.to_toml(name, "bench scaling", w, None)), source=name)
+        except InputError:
+            continue  # start or goal not clear
+        length = shortest_length(scenario)[0]
+        if math.isfinite(length):
+            return scenario, length
+    raise RuntimeError(f"{name}: no world with a path in {worlds.MAX_ATTEMPTS} draws")
 
 
 def plan_series(points: list[tuple[float, int]], world_seeds: int, plan_seeds: int, progress: Progress) -> list[dict]:
@@ -112,14 +124,14 @@ def control_series(beams: list[int], movers: list[int], steps: int, progress: Pr
             t = 0.1 * k
             inp = Input(t, (0.0, 0.0, th), (v, w), room_scan((0.0, 0.0, th), t, discs, mv, n_beams), None, path)
             ctrl.progress.reset()  # the robot stays put: no recovery may start
-            c = time.process_time()
+            c = time.perf_counter()
             out = ctrl.step(inp)
             if k >= 20:
-                cpu.append(time.process_time() - c)
+                cpu.append(time.perf_counter() - c)
                 tracked.append(len(out.moving or []))
         p = percentiles(cpu, scale=1e3)
         progress.step(note=f"control {n_beams} beams, {n_movers} movers")
-        return {"beams": n_beams, "movers": n_movers, "cpu_ms_median": p["median"], "cpu_ms_p99": p["p99"],
+        return {"beams": n_beams, "movers": n_movers, "wall_ms_median": p["median"], "wall_ms_p99": p["p99"],
                 "tracked_mean": float(np.mean(tracked))}
 
     return {"beams": [one(b, 3) for b in beams], "movers": [one(360, m) for m in movers]}
@@ -149,10 +161,10 @@ def plot(kind: str, data, path: Path) -> None:
         for ax, key, series, label in ((axes[0], "beams", data["beams"], "lidar beams (3 movers)"),
                                        (axes[1], "movers", data["movers"], "movers in view (360 beams)")):
             x = [s[key] for s in series]
-            ax.plot(x, [s["cpu_ms_median"] for s in series], "o-", label="median")
-            ax.plot(x, [s["cpu_ms_p99"] for s in series], "s--", label="p99")
+            ax.plot(x, [s["wall_ms_median"] for s in series], "o-", label="median")
+            ax.plot(x, [s["wall_ms_p99"] for s in series], "s--", label="p99")
             ax.set_xlabel(label)
-            ax.set_ylabel("control step CPU time [ms]")
+            ax.set_ylabel("control step wall time [ms]")
             ax.legend(loc="upper left")
         fig.suptitle("IDWA step with motion prediction, 420 candidates x 30 steps")
     fig.tight_layout()
@@ -167,8 +179,8 @@ def main(args: argparse.Namespace) -> int:
         raise InputError(f"unknown figure(s) {', '.join(bad)}; choose from {', '.join(FIGURES)}", field="--only")
     q = args.quick
     sides = [12.0, 20.0] if q else [12.0, 30.0, 60.0]
-    counts = [10, 40] if q else [25, 50, 100, 200, 300]
-    count_side = 20.0 if q else 30.0
+    counts = [10, 40] if q else [50, 100, 200, 300]  # the `large` kind's range
+    count_side = 20.0 if q else 60.0
     world_seeds, plan_seeds = (1, 2) if q else (3, 5)
     beams, movers, steps = ([360, 720], [0, 3], 20) if q else ([360, 720, 1440], [0, 3, 6, 12], 200)
     total = (("plan" in only) * world_seeds * (len(sides) + len(counts))

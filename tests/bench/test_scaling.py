@@ -25,6 +25,7 @@ def test_quick_scaling_writes_every_series_and_its_figures(tmp_path, capsys):
     assert [s["beams"] for s in doc["control"]["beams"]] == [360, 720]
     assert [s["movers"] for s in doc["control"]["movers"]] == [0, 3]
     assert doc["control"]["movers"][0]["tracked_mean"] == 0 < doc["control"]["movers"][1]["tracked_mean"]
+    assert all(s["wall_ms_p99"] >= s["wall_ms_median"] > 0 for s in doc["control"]["beams"])
     for kind in ("plan", "control"):
         assert doc_path.with_name(doc_path.stem + f"-{kind}.png").stat().st_size > 10_000
     assert "written" in capsys.readouterr().out
