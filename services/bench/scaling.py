@@ -13,6 +13,10 @@
 - control: one IDWA step with motion prediction (420 candidates x 30 steps), against the lidar's
   beams (360, 720, 1440, three movers in view) and against the movers in view (0 to 12, 360
   beams), in `perf_control`'s room.
+- sim: the simulator alone, free running as in `perf_sim` (0.01 s physics, a 360-beam scan every
+  0.1 s, a constant command, no bus), its real-time factor against the obstacle count (20 to 400
+  on a square holding 0.2 obstacles per square metre, a third of them moving). A lockstep run
+  also pays the bus round trips and the controller; this is the part the simulator sets.
 
 Plan times are the process CPU time per call (time.process_time), which other jobs on the
 machine change less than the wall time; control steps are timed on the wall clock as
@@ -33,7 +37,7 @@ import numpy as np
 from wolfnav.bench.report import Progress, percentiles, write_json
 from wolfnav.errors import InputError
 
-FIGURES = ("plan", "control")
+FIGURES = ("plan", "control", "sim")
 DENSITY_PER_M2 = 0.05  # obstacles per square metre: `large` at d = 0.5 has 175 on 45 m on average, ~0.09
 
 
@@ -137,11 +141,57 @@ def control_series(beams: list[int], movers: list[int], steps: int, progress: Pr
     return {"beams": [one(b, 3) for b in beams], "movers": [one(360, m) for m in movers]}
 
 
+def sim_series(counts: list[int], sim_s: float, progress: Progress) -> list[dict]:
+    """Free-running real-time factor of the simulator against the obstacle count."""
+    from wolfnav.sim2d.world import STEP_S, Sim
+    from wolfnav.world.model import Obstacle, Robot, Scenario
+
+    out = []
+    for n in counts:
+        rng = np.random.default_rng(n)
+        side = math.sqrt(n / 0.2)
+        obs = []
+        for i in range(n):
+            c = (float(rng.uniform(1.0, side - 1.0)), float(rng.uniform(1.0, side - 1.0)))
+            if math.dist(c, (0.5, 0.5)) < 1.5:
+                c = (c[0] + 1.5, c[1] + 1.5)  # keep the start clear
+            motion = {"velocity": (float(rng.uniform(-0.3, 0.3)), float(rng.uniform(-0.3, 0.3)))} if i % 3 == 0 else {}
+            if i % 2:
+                obs.append(Obstacle(index=i, kind="circle", center=c, radius_m=float(rng.uniform(0.2, 0.6)), **motion))
+            else:
+                obs.append(Obstacle(index=i, kind="box", center=c, size=(float(rng.uniform(0.3, 1.0)), 0.5),
+                                    angle_rad=float(rng.uniform(0, math.pi)), **motion))
+        robot = Robot(radius_m=0.2, start=(0.5, 0.5), goal=(side - 0.5, side - 0.5))
+        sim = Sim(Scenario(name=f"scaling-sim-{n}", description="", bounds=(0.0, 0.0, side + 1.0, side + 1.0),
+                           robot=robot, obstacles=tuple(obs)), seed=0)
+        per_scan = int(round(sim.lidar.scan_period_s / STEP_S))
+        t0 = time.perf_counter()
+        for k in range(int(round(sim_s / STEP_S))):
+            if k % per_scan == 0:
+                sim.set_command(0.3, 0.2)
+                sim.scan()
+            sim.step()
+        out.append({"obstacles": n, "side_m": side, "sim_s": sim_s, "real_time_factor": sim_s / (time.perf_counter() - t0)})
+        progress.step(note=f"sim {n} obstacles")
+    return out
+
+
 def plot(kind: str, data, path: Path) -> None:
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    if kind == "sim":
+        fig, ax = plt.subplots(figsize=(6, 4))
+        ax.plot([s["obstacles"] for s in data], [s["real_time_factor"] for s in data], "o-")
+        ax.set_xlabel("obstacles (0.2 per m², a third moving)")
+        ax.set_ylabel("real-time factor, simulator alone")
+        ax.set_yscale("log")
+        fig.suptitle("the simulator's free-running speed against the obstacles")
+        fig.tight_layout()
+        fig.savefig(path, dpi=100)
+        plt.close(fig)
+        return
     fig, axes = plt.subplots(1, 2, figsize=(10, 4))
     if kind == "plan":
         for ax, key, series, label in ((axes[0], "side_m", data["by_side"], "map side [m]"),
@@ -183,8 +233,9 @@ def main(args: argparse.Namespace) -> int:
     count_side = 20.0 if q else 60.0
     world_seeds, plan_seeds = (1, 2) if q else (3, 5)
     beams, movers, steps = ([360, 720], [0, 3], 20) if q else ([360, 720, 1440], [0, 3, 6, 12], 200)
+    sim_counts, sim_s = ([20, 60], 2.0) if q else ([20, 50, 100, 200, 400], 30.0)
     total = (("plan" in only) * world_seeds * (len(sides) + len(counts))
-             + ("control" in only) * (len(beams) + len(movers)))
+             + ("control" in only) * (len(beams) + len(movers)) + ("sim" in only) * len(sim_counts))
     progress = Progress(total, "scaling")
     payload: dict = {"quick": q}
     if "plan" in only:
@@ -194,11 +245,14 @@ def main(args: argparse.Namespace) -> int:
         payload["plan"] = {"by_side": by_side, "by_count": by_count, "count_side_m": count_side}
     if "control" in only:
         payload["control"] = control_series(beams, movers, steps, progress)
+    if "sim" in only:
+        payload["sim"] = sim_series(sim_counts, sim_s, progress)
     path = write_json("scaling", payload, args.out)
-    for kind in ("plan", "control"):
+    for kind in FIGURES:
         if kind in payload:
-            for row in (payload[kind]["by_side"] + payload[kind]["by_count"] if kind == "plan"
-                        else payload[kind]["beams"] + payload[kind]["movers"]):
+            data = payload[kind]
+            for row in (data["by_side"] + data["by_count"] if kind == "plan"
+                        else data["beams"] + data["movers"] if kind == "control" else data):
                 print(kind, " ".join(f"{k}={v:.3g}" if isinstance(v, float) else f"{k}={v}" for k, v in row.items()))
             if not args.no_plot:
                 png = path.with_name(path.stem + f"-{kind}.png")

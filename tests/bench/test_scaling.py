@@ -26,11 +26,12 @@ def test_quick_scaling_writes_every_series_and_its_figures(tmp_path, capsys):
     assert [s["movers"] for s in doc["control"]["movers"]] == [0, 3]
     assert doc["control"]["movers"][0]["tracked_mean"] == 0 < doc["control"]["movers"][1]["tracked_mean"]
     assert all(s["wall_ms_p99"] >= s["wall_ms_median"] > 0 for s in doc["control"]["beams"])
-    for kind in ("plan", "control"):
+    assert [s["obstacles"] for s in doc["sim"]] == [20, 60] and all(s["real_time_factor"] > 1 for s in doc["sim"])
+    for kind in ("plan", "control", "sim"):
         assert doc_path.with_name(doc_path.stem + f"-{kind}.png").stat().st_size > 10_000
     assert "written" in capsys.readouterr().out
 
 
 def test_an_unknown_figure_is_refused_by_name():
-    with pytest.raises(InputError, match="sim"):
-        scaling.main(_args("--only", "sim", "--quick"))
+    with pytest.raises(InputError, match="recorder"):
+        scaling.main(_args("--only", "recorder", "--quick"))
