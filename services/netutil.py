@@ -6,6 +6,7 @@ import signal
 import socket
 import subprocess
 import time
+from pathlib import Path
 
 
 def free_port() -> int:
@@ -83,6 +84,34 @@ def ask_for_stacks(proc: subprocess.Popen, wait_s: float = 1.0) -> None:
         proc.wait(wait_s)
     except subprocess.TimeoutExpired:
         pass
+
+
+def signal_state(pid: int) -> str:
+    """What the kernel says of a process that will not stop: per stop signal whether it is pending,
+    blocked, ignored or caught (/proc/PID/status masks), its thread count, and its open pipes
+    (/proc/PID/fd). A recorder in CI heeded neither SIGINT, SIGTERM nor its stop pipe while its
+    loop ran and SIGUSR1 worked; this line, written beside its stacks, tells which it was."""
+    try:
+        status = dict(line.split(":\t", 1) for line in Path(f"/proc/{pid}/status").read_text().splitlines()
+                      if ":\t" in line)
+    except (OSError, ValueError) as exc:
+        return f"no /proc/{pid}/status ({exc})"
+    out = []
+    for name, signum in (("SIGINT", signal.SIGINT), ("SIGTERM", signal.SIGTERM)):
+        bit = 1 << (int(signum) - 1)
+        flags = [what for what, key in (("pending", "SigPnd"), ("group-pending", "ShdPnd"), ("blocked", "SigBlk"),
+                                        ("ignored", "SigIgn"), ("caught", "SigCgt"))
+                 if int(status.get(key, "0").strip() or "0", 16) & bit]
+        out.append(f"{name} {'/'.join(flags) or 'default action'}")
+    pipes = []
+    try:
+        for fd in sorted(os.listdir(f"/proc/{pid}/fd"), key=int):
+            target = os.readlink(f"/proc/{pid}/fd/{fd}")
+            if target.startswith("pipe:"):
+                pipes.append(f"{fd}={target}")
+    except OSError:
+        pass
+    return f"{', '.join(out)}; threads {status.get('Threads', '?').strip()}; pipes {' '.join(pipes) or 'none'}"
 
 
 def stop_process_group(proc: subprocess.Popen, timeout_s: float = 10.0) -> int:

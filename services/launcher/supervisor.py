@@ -12,7 +12,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from wolfnav.netutil import ask_for_stacks, kill_group
+from wolfnav.netutil import ask_for_stacks, kill_group, signal_state
 
 if TYPE_CHECKING:
     from wolfnav.launcher.graph import NodeSpec
@@ -174,6 +174,14 @@ class ServiceProcess:
         self.end_group()
         return True
 
+    def note(self, text: str) -> None:
+        """A line from the launcher into the service's own log (kept with the run), e.g. why it is killed."""
+        try:
+            with open(self.log_path, "a") as f:
+                f.write(f"launcher: {text}\n")
+        except OSError:
+            pass
+
     def tail(self, lines: int = 15) -> str:
         try:
             return "\n".join(self.log_path.read_text(errors="replace").splitlines()[-lines:])
@@ -194,6 +202,8 @@ def stop_all(services: list[ServiceProcess], timeout_s: float = 10.0, term_s: fl
             log.warning("%s did not stop within %.0f s of SIGINT: its thread stacks go to %s, then SIGTERM",
                         s.name, timeout_s, s.log_path)
             if s.running:
+                s.note(f"not stopped {timeout_s:.0f} s after SIGINT and its stop pipe's close: "
+                       f"{signal_state(s.proc.pid)}")
                 ask_for_stacks(s.proc)
             s.signal(signal.SIGTERM)
             if not s.wait(term_s):

@@ -36,3 +36,26 @@ def test_no_member_of_a_stopped_group_runs_when_the_stop_returns():
         assert group_members(leader.pid) == []
     finally:
         stop_process_group(leader, timeout_s=1)
+
+
+def test_signal_state_says_how_a_process_takes_the_stop_signals_and_names_its_pipes():
+    # what the launcher writes into a deaf service's log beside its stacks (supervisor.stop_all)
+    import signal as _signal
+    from wolfnav.netutil import signal_state
+
+    code = ("import os, signal, sys, time\n"
+            "signal.signal(signal.SIGINT, lambda *a: None)\n"
+            "signal.pthread_sigmask(signal.SIG_BLOCK, [signal.SIGTERM])\n"
+            "r, w = os.pipe()\n"
+            "print(r, flush=True)\n"
+            "time.sleep(30)\n")
+    child = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, text=True)
+    try:
+        fd = child.stdout.readline().strip()
+        state = signal_state(child.pid)
+        assert "SIGINT caught" in state and "SIGTERM blocked" in state, state
+        assert f" {fd}=pipe:" in f" {state.split('pipes ', 1)[1]}", state
+    finally:
+        child.send_signal(_signal.SIGKILL)
+        child.wait(5)
+    assert signal_state(child.pid).startswith("no /proc/")
