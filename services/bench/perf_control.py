@@ -48,6 +48,27 @@ def room(rng: np.random.Generator) -> tuple[list, list]:
     return path, discs
 
 
+def timed_steps(ctrl, rng: np.random.Generator, path, discs, movers: np.ndarray, n: int, beams: int = 360,
+                warmup: int = 20):
+    """(wall seconds, Output) of n control steps after `warmup` untimed ones: the robot at the origin,
+    a random (v, ω) within the limits and a drifting heading each step, stamps 0.1 s apart, the
+    recovery kept out (the robot stays put)."""
+    lim = ctrl.config.limits
+    th = 0.0
+    for k in range(n + warmup):
+        v = float(rng.uniform(0.0, lim.max_speed_mps))
+        w = float(rng.uniform(-lim.max_yaw_rate_rps, lim.max_yaw_rate_rps))
+        th += 0.1 * float(rng.uniform(-0.5, 0.5))
+        t = 0.1 * k
+        inp = Input(t, (0.0, 0.0, th), (v, w), room_scan((0.0, 0.0, th), t, discs, movers, beams), None, path)
+        ctrl.progress.reset()  # the robot stays put: no recovery may start
+        t0 = time.perf_counter()
+        out = ctrl.step(inp)
+        dt = time.perf_counter() - t0
+        if k >= warmup:
+            yield dt, out
+
+
 def measure(quick: bool = False) -> list[dict]:
     rows = []
     for predict, safe in ((False, False), (True, False), (True, True)):
@@ -59,21 +80,10 @@ def measure(quick: bool = False) -> list[dict]:
                            (1.0, 2.5, 0.3, -0.3, -0.3, 14.0)])
         n = 200 if quick else 2000
         samples, ok, with_tracks = [], 0, 0
-        th = 0.0
-        for k in range(n + 20):
-            v = float(rng.uniform(0.0, cfg.limits.max_speed_mps))
-            w = float(rng.uniform(-cfg.limits.max_yaw_rate_rps, cfg.limits.max_yaw_rate_rps))
-            th += 0.1 * float(rng.uniform(-0.5, 0.5))
-            t = 0.1 * k
-            inp = Input(t, (0.0, 0.0, th), (v, w), room_scan((0.0, 0.0, th), t, discs, movers), None, path)
-            ctrl.progress.reset()  # the robot stays put: no recovery may start
-            t0 = time.perf_counter()
-            out = ctrl.step(inp)
-            dt = time.perf_counter() - t0
-            if k >= 20:  # warm-up
-                samples.append(dt)
-                ok += out.status == "ok"
-                with_tracks += bool(out.moving)
+        for dt, out in timed_steps(ctrl, rng, path, discs, movers, n):
+            samples.append(dt)
+            ok += out.status == "ok"
+            with_tracks += bool(out.moving)
         stats = percentiles(samples, scale=1e3)
         cand = cfg.v_samples * cfg.w_samples
         what = ("idwa + motion prediction" + (" + braking admissibility" if safe else "") if predict

@@ -108,8 +108,8 @@ def plan_series(points: list[tuple[float, int]], world_seeds: int, plan_seeds: i
 
 def control_series(beams: list[int], movers: list[int], steps: int, progress: Progress) -> dict:
     """Control step CPU ms against beams (3 movers) and against movers (360 beams)."""
-    from wolfnav.bench.perf_control import room, room_scan
-    from wolfnav.controller import ControllerConfig, Input, make_controller
+    from wolfnav.bench.perf_control import room, timed_steps
+    from wolfnav.controller import ControllerConfig, make_controller
 
     def one(n_beams: int, n_movers: int) -> dict:
         rng = np.random.default_rng(7)
@@ -120,20 +120,11 @@ def control_series(beams: list[int], movers: list[int], steps: int, progress: Pr
         ang = 2 * math.pi * np.arange(n_movers) / max(n_movers, 1)
         mv = np.array([(2.5 * math.cos(a), 2.5 * math.sin(a), 0.25, -0.4 * math.sin(a), 0.4 * math.cos(a), 10.0 + k)
                        for k, a in enumerate(ang)]).reshape(-1, 6)
-        cpu, tracked, th = [], [], 0.0
-        for k in range(steps + 20):
-            v = float(rng.uniform(0.0, cfg.limits.max_speed_mps))
-            w = float(rng.uniform(-cfg.limits.max_yaw_rate_rps, cfg.limits.max_yaw_rate_rps))
-            th += 0.1 * float(rng.uniform(-0.5, 0.5))
-            t = 0.1 * k
-            inp = Input(t, (0.0, 0.0, th), (v, w), room_scan((0.0, 0.0, th), t, discs, mv, n_beams), None, path)
-            ctrl.progress.reset()  # the robot stays put: no recovery may start
-            c = time.perf_counter()
-            out = ctrl.step(inp)
-            if k >= 20:
-                cpu.append(time.perf_counter() - c)
-                tracked.append(len(out.moving or []))
-        p = percentiles(cpu, scale=1e3)
+        wall, tracked = [], []
+        for dt, out in timed_steps(ctrl, rng, path, discs, mv, steps, n_beams):
+            wall.append(dt)
+            tracked.append(len(out.moving or []))
+        p = percentiles(wall, scale=1e3)
         progress.step(note=f"control {n_beams} beams, {n_movers} movers")
         return {"beams": n_beams, "movers": n_movers, "wall_ms_median": p["median"], "wall_ms_p99": p["p99"],
                 "tracked_mean": float(np.mean(tracked))}

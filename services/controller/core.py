@@ -265,8 +265,9 @@ class Controller:
                     clean = ok_static & np.isinf(out_first)
                     if clean.any():
                         ok, escaping = clean, True
-                    least = np.where(out_first > first, out_least, least)
-                    first = np.maximum(first, out_first)
+                    else:
+                        least = np.where(out_first > first, out_least, least)
+                        first = np.maximum(first, out_first)
                 if not escaping:
                     first = np.minimum(first, hit.shape[1])  # none in the horizon: ties go to clearance
                     evade = np.where(ok_static, first + np.clip(least, -1.0, 1.0) / 4.0, -np.inf)

@@ -45,10 +45,10 @@ def _astar_loop(free, soft, s, t):
     g[s] = 0.0
     heap = [(0.0, 0.0, s)]
     # 16 neighbours: the 8 of the grid and the 8 knight moves (1, 2), whose segment crosses the two
-    # cells (ar, ac) and (br, bc) beside it; those must be free too
+    # cells a and b beside it; those must be free too
     dr = (-1, -1, -1, 0, 0, 1, 1, 1, -2, -2, -1, -1, 1, 1, 2, 2)
     dc = (-1, 0, 1, -1, 1, -1, 0, 1, -1, 1, -2, 2, -2, 2, -1, 1)
-    for_len = (_SQRT2, 1.0, _SQRT2, 1.0, 1.0, _SQRT2, 1.0, _SQRT2,
+    length = (_SQRT2, 1.0, _SQRT2, 1.0, 1.0, _SQRT2, 1.0, _SQRT2,
                _SQRT5, _SQRT5, _SQRT5, _SQRT5, _SQRT5, _SQRT5, _SQRT5, _SQRT5)
     while len(heap) > 0:
         _, gu, u = heapq.heappop(heap)
@@ -71,7 +71,7 @@ def _astar_loop(free, soft, s, t):
                     a, b = ur * w + vc, vr * w + uc
                     if not ffree[a] or not ffree[b]:
                         continue
-                ng = gu + for_len[k] * (1.0 + 0.5 * (fsoft[u] + fsoft[v]))
+                ng = gu + length[k] * (1.0 + 0.5 * (fsoft[u] + fsoft[v]))
             else:
                 if abs(dc[k]) == 2:  # the two cells of the middle column
                     mc = uc + dc[k] // 2
@@ -81,7 +81,7 @@ def _astar_loop(free, soft, s, t):
                     a, b = mr * w + uc, mr * w + vc
                 if not ffree[a] or not ffree[b]:
                     continue
-                ng = gu + for_len[k] * (1.0 + 0.25 * (fsoft[u] + fsoft[v] + fsoft[a] + fsoft[b]))
+                ng = gu + length[k] * (1.0 + 0.25 * (fsoft[u] + fsoft[v] + fsoft[a] + fsoft[b]))
             if ng < g[v]:
                 g[v] = ng
                 parent[v] = u

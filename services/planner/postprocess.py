@@ -66,18 +66,21 @@ def refine(points: np.ndarray, cost_of_points: BatchPathCost, step_m: float, min
     rows = np.arange(len(moves))
     # the flag-free cost of a path is its segments' sum: cost(P) - sum(costs of P's segments) = 0
     local = _segments_sum_is_cost(P, cost_of_points, best)
+    before = None  # (inner,) each vertex's two segments, costed again only when the path moves
     for _ in range(max_rounds):
         if step < min_step_m:
             break
         if local:
+            if before is None:
+                before = cost_of_points(np.stack([P[:-2], P[1:-1], P[2:]], axis=1))
             windows = np.stack([P[moves - 1], P[moves] + step * offsets, P[moves + 1]], axis=1)
-            before = cost_of_points(np.stack([P[:-2], P[1:-1], P[2:]], axis=1))  # (inner,) vertex i's two segments
             delta = cost_of_points(windows) - before[moves - 1]
             i = int(np.argmin(delta))
             if delta[i] < -1e-9:
                 P = P.copy()
                 P[moves[i]] += step * offsets[i]
                 best += float(delta[i])
+                before = None
             else:
                 step *= 0.5
             continue
