@@ -25,12 +25,12 @@ import sys, time, numpy as np, zenoh
 from wolfnav.schemas import codec, messages as m
 from wolfnav.bus import BusOptions
 from wolfnav.bus.node import Node
-ep, n = sys.argv[1], int(sys.argv[2])
+ep, n, beams = sys.argv[1], int(sys.argv[2]), int(sys.argv[3])
 node = Node("bench-pub", BusOptions(connect=[ep]), strict=False)
 pub = node.session.declare_publisher("scan", congestion_control=zenoh.CongestionControl.BLOCK)
 while not pub.matching_status.matching:
     time.sleep(0.005)
-data = codec.encode("sensor_msgs/msg/LaserScan", m.laser_scan(0.0, np.linspace(0.5, 7.5, 360), -3.14159, 0.01745, 0.05, 8.0, 0.1))
+data = codec.encode("sensor_msgs/msg/LaserScan", m.laser_scan(0.0, np.linspace(0.5, 7.5, beams), -3.14159, 6.28318 / max(beams, 1), 0.05, 8.0, 0.1))
 t0 = time.perf_counter()
 for _ in range(n):
     pub.put(data)
@@ -73,12 +73,14 @@ def _recorded(path: str, n: int, timeout_s: float) -> int:
     return got
 
 
-def throughput(endpoint: str, n: int, folder: str) -> dict:
+def throughput(endpoint: str, n: int, folder: str, beams: int = 360, timeout_s: float = 120.0) -> dict:
+    """n LaserScans of `beams` beams (360: 1504 bytes; 4 bytes a beam) from a publisher process
+    into a fresh recorder: the recorded rate over the log_time span, and how many arrived."""
     from wolfnav.logs.reader import read_log
-    path = os.path.join(folder, "throughput.mcap")
+    path = os.path.join(folder, f"throughput-{beams}.mcap")
     rec = _spawn(["-m", "wolfnav.cli", "recorder", "-o", path, "--connect", endpoint])
-    pub = _spawn(["-c", PUBLISHER, endpoint, str(n)])
-    out, err = pub.communicate(timeout=120)
+    pub = _spawn(["-c", PUBLISHER, endpoint, str(n), str(beams)])
+    out, err = pub.communicate(timeout=timeout_s)
     size, send_s = out.split()
     _recorded(path, n, timeout_s=30.0)
     rc = stop_process_group(rec)

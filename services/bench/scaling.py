@@ -1,7 +1,7 @@
 """`wolfnav bench scaling`: how a cost grows with the work, as figures (PNG) and JSON.
 
     wolfnav bench scaling                      # every figure below
-    wolfnav bench scaling --only plan          # one of: plan, control
+    wolfnav bench scaling --only plan          # one of: plan, control, sim, recorder, robots, lockstep
     wolfnav bench scaling --quick              # small sizes, few samples (the test's form)
 
 - plan: gsgwo-guided's plan time on a prepared map (as the planner service pays it) and its length
@@ -17,6 +17,10 @@
   0.1 s, a constant command, no bus), its real-time factor against the obstacle count (20 to 400
   on a square holding 0.2 obstacles per square metre, a third of them moving). A lockstep run
   also pays the bus round trips and the controller; this is the part the simulator sets.
+- recorder, robots, lockstep: the services as OS processes on a router (scaling_procs.py): the
+  recorder's throughput against the message size (100 B to 1 MB), scan -> cmd_vel at real time
+  against the robots on one router (1, 2, 4, 8), and a whole lockstep run's real-time factor
+  against the obstacle count (the plan figure's 60 m worlds).
 
 Plan times are the process CPU time per call (time.process_time), which other jobs on the
 machine change less than the wall time; control steps are timed on the wall clock as
@@ -34,10 +38,11 @@ from pathlib import Path
 
 import numpy as np
 
+from wolfnav.bench import scaling_procs
 from wolfnav.bench.report import Progress, percentiles, write_json
 from wolfnav.errors import InputError
 
-FIGURES = ("plan", "control", "sim")
+FIGURES = ("plan", "control", "sim", "recorder", "robots", "lockstep")
 DENSITY_PER_M2 = 0.05  # obstacles per square metre: `large` at d = 0.5 has 175 on 45 m on average, ~0.09
 
 
@@ -52,7 +57,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 def _world(side_m: float, count: int, seed: int):
     """A `large` world of the given side and obstacle count that has a path for the robot (drawn
     again from the same generator until it has, as `wolfnav scenarios generate` does), parsed, with
-    the length of its checked shortest path."""
+    the length of its checked shortest path and its scenario file's text."""
     from wolfnav.bench import worlds
     from wolfnav.bench.pathcheck import shortest_length
     from wolfnav.world.scenario import parse_scenario
@@ -61,13 +66,14 @@ def _world(side_m: float, count: int, seed: int):
     name = f"scaling-{side_m:g}m-{count}-{seed}"
     for _ in range(worlds.MAX_ATTEMPTS):
         w = worlds.large(rng, 0.5, size=side_m, count=count)
+        text = worlds.to_toml(name, "bench scaling", w, None)
         try:
-            scenario = parse_scenario(tomllib.loads(worlds.to_toml(name, "bench scaling", w, None)), source=name)
+            scenario = parse_scenario(tomllib.loads(text), source=name)
         except InputError:
             continue  # start or goal not clear
         length = shortest_length(scenario)[0]
         if math.isfinite(length):
-            return scenario, length
+            return scenario, length, text
     raise RuntimeError(f"{name}: no world with a path in {worlds.MAX_ATTEMPTS} draws")
 
 
@@ -84,7 +90,7 @@ def plan_series(points: list[tuple[float, int]], world_seeds: int, plan_seeds: i
     for side, count in points:
         cpu, ratios, first, cells = [], [], [], 0
         for ws in range(world_seeds):
-            scenario, shortest = _world(side, count, ws)
+            scenario, shortest, _ = _world(side, count, ws)
             grid = rasterize(scenario, 0.05)
             cells = grid.width * grid.height
             start, goal = scenario.robot.start, scenario.robot.goal
@@ -167,18 +173,39 @@ def sim_series(counts: list[int], sim_s: float, progress: Progress) -> list[dict
     return out
 
 
+# One-axes figures: x key, x label, (y key, style, label) lines, y label, log x, title.
+SINGLE = {
+    "sim": ("obstacles", "obstacles (0.2 per m², a third moving)", [("real_time_factor", "o-", "")],
+            "real-time factor, simulator alone", False, "the simulator's free-running speed against the obstacles"),
+    "recorder": ("bytes", "LaserScan size [bytes]", [("msg_per_s", "o-", "messages/s"), ("mb_per_s", "s--", "MB/s")],
+                 "recorded per second", True, "recorder throughput from another process against the message size"),
+    "robots": ("robots", "robots on one router, real time", [("latency_ms_median", "o-", "median"),
+                                                             ("latency_ms_p99", "s--", "p99")],
+               "scan -> cmd_vel [ms]", False, "scan to cmd_vel across processes against the robots"),
+    "lockstep": ("obstacles", "obstacles (60 m map)", [("real_time_factor", "o-", "")],
+                 "real-time factor, whole lockstep run", False, "a lockstep run's speed against the obstacles"),
+}
+
+
 def plot(kind: str, data, path: Path) -> None:
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    if kind == "sim":
+    if kind in SINGLE:
+        x_key, x_label, lines, y_label, log_x, title = SINGLE[kind]
         fig, ax = plt.subplots(figsize=(6, 4))
-        ax.plot([s["obstacles"] for s in data], [s["real_time_factor"] for s in data], "o-")
-        ax.set_xlabel("obstacles (0.2 per m², a third moving)")
-        ax.set_ylabel("real-time factor, simulator alone")
+        x = [s[x_key] for s in data]
+        for key, style, label in lines:
+            ax.plot(x, [s[key] for s in data], style, label=label)
+        ax.set_xlabel(x_label)
+        ax.set_ylabel(y_label)
         ax.set_yscale("log")
-        fig.suptitle("the simulator's free-running speed against the obstacles")
+        if log_x:
+            ax.set_xscale("log")
+        if len(lines) > 1:
+            ax.legend(loc="best")
+        fig.suptitle(title)
         fig.tight_layout()
         fig.savefig(path, dpi=100)
         plt.close(fig)
@@ -225,8 +252,13 @@ def main(args: argparse.Namespace) -> int:
     world_seeds, plan_seeds = (1, 2) if q else (3, 5)
     beams, movers, steps = ([360, 720], [0, 3], 20) if q else ([360, 720, 1440], [0, 3, 6, 12], 200)
     sim_counts, sim_s = ([20, 60], 2.0) if q else ([20, 50, 100, 200, 400], 30.0)
+    sizes, rec_bytes, rec_max = ([100, 1_000_000], 1e6, 2000) if q else ([100, 1000, 10_000, 100_000, 1_000_000], 1e8, 30000)
+    robots, robots_s = ([2], 3.0) if q else ([1, 2, 4, 8], 10.0)
+    lockstep_counts, lockstep_side, lockstep_s = ([10], 20.0, 5.0) if q else ([50, 100, 200, 300], 60.0, 30.0)
     total = (("plan" in only) * world_seeds * (len(sides) + len(counts))
-             + ("control" in only) * (len(beams) + len(movers)) + ("sim" in only) * len(sim_counts))
+             + ("control" in only) * (len(beams) + len(movers)) + ("sim" in only) * len(sim_counts)
+             + ("recorder" in only) * len(sizes) + ("robots" in only) * len(robots)
+             + ("lockstep" in only) * len(lockstep_counts))
     progress = Progress(total, "scaling")
     payload: dict = {"quick": q}
     if "plan" in only:
@@ -238,6 +270,13 @@ def main(args: argparse.Namespace) -> int:
         payload["control"] = control_series(beams, movers, steps, progress)
     if "sim" in only:
         payload["sim"] = sim_series(sim_counts, sim_s, progress)
+    if "recorder" in only:
+        payload["recorder"] = scaling_procs.recorder_series(sizes, rec_bytes, rec_max, progress)
+    if "robots" in only:
+        payload["robots"] = scaling_procs.robots_series(robots, robots_s, progress)
+    if "lockstep" in only:
+        worlds = [(lockstep_side, c, _world(lockstep_side, c, 0)[2]) for c in lockstep_counts]
+        payload["lockstep"] = scaling_procs.lockstep_series(worlds, lockstep_s, progress)
     path = write_json("scaling", payload, args.out)
     for kind in FIGURES:
         if kind in payload:

@@ -196,7 +196,9 @@ def run_metrics(log: Log, robot_radius_m: float | None = None, goal_tolerance_m:
     }
 
 
-def _latency(log: Log) -> dict[str, Any]:
+def scan_latencies_ms(log: Log) -> tuple[list[float], int]:
+    """Per answered scan, the log_time of the first cmd_vel carrying its stamp minus the scan's own
+    (one recorder, one clock), in ms; and how many scans no cmd_vel answered."""
     scans = {}
     for msg_, scan in log.decoded("scan"):
         scans.setdefault(m.to_ns(scan.header.stamp), msg_.log_time_ns)
@@ -204,8 +206,13 @@ def _latency(log: Log) -> dict[str, Any]:
     for msg_, cmd in log.decoded("cmd_vel"):
         answers.setdefault(m.to_ns(cmd.header.stamp), msg_.log_time_ns)
     lat = [(answers[s] - t0) * 1e-6 for s, t0 in scans.items() if s in answers]
+    return lat, sum(1 for s in scans if s not in answers)
+
+
+def _latency(log: Log) -> dict[str, Any]:
+    lat, unanswered = scan_latencies_ms(log)
     return {"control_latency_ms_median": _percentile(lat, 50), "control_latency_ms_p99": _percentile(lat, 99),
-            "scans_unanswered": sum(1 for s in scans if s not in answers)}
+            "scans_unanswered": unanswered}
 
 
 def topic_stats(log: Log) -> dict[str, dict[str, Any]]:
