@@ -133,6 +133,7 @@ class Tracker:
         self.scans += 1
         seg = segment(ret, cfg.join_m, cfg.join_beams)
         xy = world_points(ret, pose)
+        seg = self._split_merged(stamp_s, xy, seg)
         centers, widths, radii, members, hidden = cluster_shapes(xy, ret.ranges, ret.bearings, seg,
                                                                  np.asarray(pose[:2], float), cfg)
         swept = self._swept(stamp_s, xy, members, centers.shape[0])
@@ -141,6 +142,38 @@ class Tracker:
             self._past.pop(0)
         self._associate(stamp_s, centers, widths, radii, hidden, swept)
         return self._observation(stamp_s, centers, members, xy.shape[0])
+
+    def _split_merged(self, t: float, xy: np.ndarray, labels: np.ndarray) -> np.ndarray:
+        """Labels with each moving track's returns cut out of a cluster it has merged into.
+
+        Two objects side by side in the scan (a box passing a disc, a mover in front of a wall) are
+        one cluster to `segment`; its center and width are neither's, so the moving track is not
+        associated and drops out (paper-dyn-2: paper-s2's box merged with the patrolling disc,
+        went "static", and drove into a robot halted by its face). So before the clusters are
+        measured, the returns within a moving track's predicted disc (its radius plus the
+        association gate) become a cluster of their own, when the cluster they are in is wider than
+        the track by more than width_jump_m."""
+        cfg = self.config
+        movers = [k for k in self._tracks if k.moving and k.t]
+        if not movers or labels.size == 0:
+            return labels
+        labels = labels.copy()
+        next_label = int(labels.max()) + 1
+        for k in movers:
+            c = k.predicted(t)
+            near = np.hypot(xy[:, 0] - c[0], xy[:, 1] - c[1]) <= k.radius_m + cfg.gate_m
+            if not near.any():
+                continue
+            for lab in np.unique(labels[near]):
+                member = labels == lab  # counted now: an earlier mover's cut may have made this label
+                inside = near & member
+                pts = xy[member]
+                span = float(np.hypot(*(pts.max(axis=0) - pts.min(axis=0))))
+                if span <= k.width[-1] + cfg.width_jump_m or inside.sum() == member.sum():
+                    continue  # the track's own cluster, or all of it is the track's
+                labels[inside] = next_label
+                next_label += 1
+        return labels
 
     def _swept(self, t: float, xy: np.ndarray, members: np.ndarray, k: int) -> np.ndarray:
         """Per cluster (K,): whether some of its returns lie where a beam of the

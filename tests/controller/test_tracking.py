@@ -172,3 +172,21 @@ def test_with_every_braking_path_run_into_a_pair_whose_way_out_meets_nothing_goe
 
 def tracking_input(world: World, pose, t: float, path, v: float = 1.0):
     return Input(t, pose, (v, 0.0), world.at(t).scan(pose, t), None, path)
+
+
+def test_two_movers_merged_into_one_wide_cluster_are_each_cut_out():
+    # A row of returns 2 m wide (a wall, or a box beside a disc), with two moving tracks' predicted
+    # discs on it: each mover's returns become a cluster of their own. The second cut looks at the
+    # label the first one made (it used to index a count taken before the first cut: IndexError,
+    # every scan of paper-dyn-2 dropped by the controller while a box passed the patrolling disc).
+    tracker = tracking.Tracker()
+    for tid, x in ((1, 0.5), (2, 0.9)):
+        k = tracking._Track(tid, t=[0.0], c=[(x, 1.0)], width=[0.3], radius_m=0.2, moving=True)
+        k.velocity = np.array([0.3, 0.0])
+        tracker._tracks.append(k)
+    xy = np.stack([np.linspace(-1.0, 1.0, 41), np.full(41, 1.0)], axis=1)
+    labels = tracker._split_merged(0.0, xy, np.zeros(41, dtype=int))
+    near = lambda x: np.hypot(xy[:, 0] - x, xy[:, 1] - 1.0) <= 0.2 + tracker.config.gate_m
+    assert len(np.unique(labels)) == 3 and (labels[~(near(0.5) | near(0.9))] == 0).all()
+    assert (labels[near(0.9)] == labels[near(0.9)][0]).all() and labels[near(0.9)][0] != 0
+
