@@ -251,18 +251,24 @@ class Controller:
                 # go on through rather than stop in its way (paper-dyn-6 seed 0: braked to a halt in a
                 # disc's lane, 0.2 m off its center)
                 ok, passing = rolling, True
-            elif ok_static.any() and not ok.any():
-                # every pair free of static obstacles is (or may be) run into when braked. A pair whose
-                # way out (held, then accelerated on its arc: window.escape_rollout) meets nothing in the
-                # horizon goes on out through, chosen by the critics (paper-dyn-4 seed 0: braking
-                # along the lane of a disc halted the robot in it, and the disc ran into it). Else
-                # evade: the pair whose braking path or way out is run into last (time to act, for the
-                # obstacle too), then the one keeping furthest off.
+            elif not ok.any() and (sound := ok_static | self._brakes_clear(local, v, static, reach_m, refine_m)).any():
+                # every pair whose braking path (or held-on rollout) is free of static obstacles is (or may
+                # be) run into when braked. A pair whose way out (held, then accelerated on its arc:
+                # window.escape_rollout) meets nothing in the horizon goes on out through, chosen by the
+                # critics (paper-dyn-4 seed 0: braking along the lane of a disc halted the robot in it, and
+                # the disc ran into it). Else evade, braking: first the pairs whose braking path and wait
+                # no predicted disc reaches at all, the one keeping furthest off; else the pair whose
+                # braking path or way out is run into last (time to act, for the obstacle too), then the
+                # one keeping furthest off. The braking path's own static check (not only the held-on
+                # rollout's) lets a brake bend away from a mover's lane toward a static obstacle it
+                # halts short of (paper-dyn-2, guided: held on, the arcs off the box's lane met a disc,
+                # and only those into the lane were left).
                 first = np.where(hit.any(axis=1), np.argmax(hit, axis=1), np.inf)
-                least = bc.min(axis=1)
+                least = braked_least = bc.min(axis=1)
+                untouched = sound & (braked_least > 0.0) & cfg.evade_escape
                 if cfg.evade_escape:
                     out_first, out_least = self._escape_contact(v, w, static, hypotheses, inp.pose, reach_m, refine_m)
-                    clean = ok_static & np.isinf(out_first)
+                    clean = sound & np.isinf(out_first)
                     if clean.any():
                         ok, escaping = clean, True
                     else:
@@ -270,7 +276,9 @@ class Controller:
                         first = np.maximum(first, out_first)
                 if not escaping:
                     first = np.minimum(first, hit.shape[1])  # none in the horizon: ties go to clearance
-                    evade = np.where(ok_static, first + np.clip(least, -1.0, 1.0) / 4.0, -np.inf)
+                    evade = np.where(sound, first + np.clip(least, -1.0, 1.0) / 4.0, -np.inf)
+                    # above every pair some predicted disc comes within the contact margin of
+                    evade = np.where(untouched, hit.shape[1] + 2.0 + np.minimum(braked_least, 1.0), evade)
 
         xi = None
         if any(isinstance(c, cr.AdaptiveSpeedCritic) for c in self.critics):
@@ -351,6 +359,14 @@ class Controller:
         c -= cfg.robot_radius_m
         hit = (c[:, 1:] <= cfg.contact_margin_m) & (c[:, 1:] < c[:, :1] - 1e-9)
         return np.where(hit.any(axis=1), np.argmax(hit, axis=1).astype(float), np.inf), c.min(axis=1)
+
+    def _brakes_clear(self, local, v, static, reach_m: float, refine_m: float) -> np.ndarray:
+        """(N,) bool: the candidate's braking path (held one period, braked at the limit along its arc)
+        keeps more than the safety margin off every static point."""
+        cfg = self.config
+        xy, _ = window.braking_path(local, v, cfg.control_period_s, cfg.limits.max_decel_mps2, 0.0)
+        c = window.point_clearance(xy, static, reach_m, cfg.grid_resolution_m, refine_m) - cfg.robot_radius_m
+        return c.min(axis=1) > cfg.safety_margin_m
 
     def _staleness(self, inp: Input) -> str:
         limit = self.config.stale_after_s

@@ -190,3 +190,18 @@ def test_two_movers_merged_into_one_wide_cluster_are_each_cut_out():
     assert len(np.unique(labels)) == 3 and (labels[~(near(0.5) | near(0.9))] == 0).all()
     assert (labels[near(0.9)] == labels[near(0.9)][0]).all() and labels[near(0.9)][0] != 0
 
+
+def test_evading_brakes_off_a_movers_lane_toward_a_disc_it_halts_short_of():
+    # The robot at 0.85 m/s; a disc ahead-left (0.7 m, its edge 0.45 m above the line at x = 2.4) and a
+    # disc coming at 0.4 m/s along a lane whose edge is 0.05 m below the robot's. Held on, every pair
+    # off the lane meets the static disc, so only pairs into the lane were left to evade on, and the
+    # robot braked to a halt in it and was run into (paper-dyn-2, guided). Its braking paths halt
+    # short of the disc: evading on those, nothing touches it (judged on the exact geometry).
+    world = World(discs=[(2.4, 0.9, 0.7)], walls=ROOM, movers=[(5.0, -0.55, 0.3, -0.4, 0.0)])
+    ctrl = make_controller("idwa", ControllerConfig())
+    poses, outs = simulate(ctrl, world, (0.0, 0.0, 0.0), (11.0, 0.0), [(0.0, 0.0), (11.0, 0.0)], seconds=12.0,
+                           vel=(0.85, 0.0))
+    assert any("evading" in o.reason for o in outs)
+    t = 0.1 * np.arange(len(poses))
+    to_mover = np.hypot(poses[:, 0] - (5.0 - 0.4 * t), poses[:, 1] + 0.55) - 0.3 - 0.2
+    assert to_mover.min() > 0.0 and world.clearance(poses[:, :2], 0.2).min() > 0.0
