@@ -16,7 +16,9 @@ Methods, each one lockstep `wolfnav run` (`--rate 0`) per count and seed:
   prediction (`--no-predict-motion`), and `dwa-predict`: plain dwa with it, so that our
   improvement is shown side by side with the paper's version for both controllers;
 - `fusion-safe` (not in the default set): the fusion with `--braking-admissibility` (controller
-  README, "Braking admissibility").
+  README, "Braking admissibility");
+- `fusion-guided` (not in the default set): gsgwo-guided + idwa, the complete planner (a guide
+  search round GSGWO: planner README), on the same worlds.
 
 A run ends at the goal, at the first collision (the `run` default: a collision fails the job) or at
 the sim timeout. Table per method × count: success rate (reached; a collision ends the run, so
@@ -53,6 +55,7 @@ METHODS = {  # name -> (controller, extra run flags)
     "fusion-paper": ("idwa", ("--no-predict-motion",)),
     "dwa-predict": ("dwa", ("--predict-motion",)),
     "fusion-safe": ("idwa", ("--braking-admissibility",)),
+    "fusion-guided": ("idwa", ("--planner", "gsgwo-guided")),  # the run's last --planner wins
 }
 DEFAULT_METHODS = ("dwa", "fusion", "fusion-no-adaptive-speed", "fusion-no-path-offset", "fusion-paper", "dwa-predict")
 MAX_COUNT = 6
@@ -61,7 +64,7 @@ COLUMNS = ["method", "count", "scenario", "runs", "errors", "success", "collided
            "min_clear_m", "mean_clear_m"]
 COLORS = {"dwa": "tab:blue", "fusion": "tab:red", "fusion-no-adaptive-speed": "tab:green",
           "fusion-no-path-offset": "tab:purple", "fusion-paper": "tab:orange", "dwa-predict": "tab:cyan",
-          "fusion-safe": "tab:brown"}
+          "fusion-safe": "tab:brown", "fusion-guided": "tab:olive"}
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
