@@ -186,7 +186,8 @@ def _comparable(log) -> tuple[float, dict[str, list]]:
     with open(log, "rb") as f:
         for schema, ch, msg in make_reader(f).iter_messages(log_time_order=False):
             d = codec.decode(schema.name, msg.data)
-            stamp = to_sec(d.header.stamp) if hasattr(d, "header") else None
+            # rcl_interfaces/Log has its stamp at the top, not in a header
+            stamp = to_sec(d.header.stamp) if hasattr(d, "header") else to_sec(d.stamp) if hasattr(d, "stamp") else None
             item = msg.data
             if ch.topic in ("/planner/status", "/rosout"):
                 text = re.sub(r"\d+ ms", "_ ms", d.reason if ch.topic == "/planner/status" else d.msg)
@@ -198,7 +199,8 @@ def _comparable(log) -> tuple[float, dict[str, list]]:
     end = max(stamp for topic, stamp, _ in items if topic == "/sim/status")
     out: dict[str, list] = {}
     for topic, stamp, item in items:
-        if stamp is not None and (stamp >= end or (stamp == 0 and "sim" in getattr(topics.TOPICS.get(topic[1:]), "publishers", ()))):
+        sim_state_at_0 = stamp == 0 and topic != "/rosout" and "sim" in getattr(topics.TOPICS.get(topic[1:]), "publishers", ())
+        if stamp is not None and (stamp >= end or sim_state_at_0):
             continue
         seq = out.setdefault(topic, [])
         if not seq or seq[-1] != item:
@@ -233,7 +235,7 @@ def assert_same_run(a, b) -> None:
 
 def test_same_seed_gives_identical_odom_sequences(tmp_path):
     """Lockstep determinism whatever the outcome: paper-dyn-2 at seed 5 ends in a contact with a
-    mover (obstacle 8) at t = 13.1 s, and does so identically every time. The second run speaks
+    mover (obstacle 9) at t = 17.0 s, after a recovery and a replan, and does so identically every time. The second run speaks
     rmw_zenoh_cpp's keys and attachments (--ros-discovery rmw_zenoh) and must not differ: the same
     topics recorded under their ROS names, the same payloads."""
     a = run("paper-dyn-2", "--rate", "0", "--seed", "5", tmp_path=tmp_path, name="a")
