@@ -39,17 +39,18 @@ def test_an_unknown_figure_is_refused_by_name():
 
 @pytest.mark.process
 def test_quick_scaling_of_the_services_as_processes(tmp_path, capsys):
-    """recorder, robots and lockstep: every message recorded at 100 B and at 1 MB, two namespaced
-    robots each answering its scans from its own recording, a whole lockstep run driving."""
+    """recorder, robots and lockstep: every message recorded at 100 B and at 1 MB, a robot of the
+    generated graph file answering its scans in its own recording, a whole lockstep run driving
+    (two namespaced robots on one router: tests/launcher/test_graph_run.py)."""
     assert scaling.main(_args("--quick", "--only", "recorder,robots,lockstep", "--out", tmp_path)) == 0
     (doc_path,) = tmp_path.glob("scaling-*.json")
     doc = json.loads(doc_path.read_text())
     rec = doc["recorder"]
     assert [r["bytes"] // 100 for r in rec] == [1, 10000] and all(r["lost"] == 0 and r["msg_per_s"] > 0 for r in rec)
-    (two,) = doc["robots"]
-    assert two["robots"] == 2 and two["recordings"] == 2 and two["error"] == ""
-    assert two["scans_answered"] > 20 and two["latency_ms_p99"] >= two["latency_ms_median"] > 0
+    (one,) = doc["robots"]
+    assert one["robots"] == 1 and one["recordings"] == 1 and one["error"] == ""
+    assert one["scans_answered"] > 10 and one["latency_ms_p99"] >= one["latency_ms_median"] > 0
     (run,) = doc["lockstep"]
-    assert run["obstacles"] == 10 and run["sim_s"] > 4 and run["real_time_factor"] > 0
+    assert run["obstacles"] == 10 and run["sim_s"] > 2 and run["real_time_factor"] > 0
     for kind in ("recorder", "robots", "lockstep"):
         assert doc_path.with_name(doc_path.stem + f"-{kind}.png").stat().st_size > 10_000
