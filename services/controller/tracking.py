@@ -36,6 +36,7 @@ class TrackerConfig:
     max_width_m: float = param(1.5, "wider clusters (walls, large obstacles) stay static")
     center_push: float = param(0.7, "center = centroid + this · half-width away from the sensor")
     gate_m: float = param(0.35, "a cluster further than this from a track's predicted center is not that track")
+    split_margin_m: float = param(0.1, "a merged cluster's returns this near a moving track's predicted disc are cut out as its own")
     width_jump_m: float = param(0.3, "a width change beyond this is another object (or a merge): new track")
     history: int = param(15, "centers kept per track for the velocity fit (1.5 s at 10 Hz)")
     min_scans: int = param(5, "scans in the fit before a track may be called moving")
@@ -150,9 +151,11 @@ class Tracker:
         one cluster to `segment`; its center and width are neither's, so the moving track is not
         associated and drops out (paper-dyn-2: paper-s2's box merged with the patrolling disc,
         went "static", and drove into a robot halted by its face). So before the clusters are
-        measured, the returns within a moving track's predicted disc (its radius plus the
-        association gate) become a cluster of their own, when the cluster they are in is wider than
-        the track by more than width_jump_m."""
+        measured, the returns within split_margin_m of a moving track's predicted disc become a
+        cluster of their own, when the cluster they are in is wider than the track by more than
+        width_jump_m. Not the association gate (0.35 m): cut out with the mover's, the returns of
+        a wall or disc that near it would be associated with the moving track and left out of the
+        static field."""
         cfg = self.config
         movers = [k for k in self._tracks if k.moving and k.t]
         if not movers or labels.size == 0:
@@ -161,7 +164,7 @@ class Tracker:
         next_label = int(labels.max()) + 1
         for k in movers:
             c = k.predicted(t)
-            near = np.hypot(xy[:, 0] - c[0], xy[:, 1] - c[1]) <= k.radius_m + cfg.gate_m
+            near = np.hypot(xy[:, 0] - c[0], xy[:, 1] - c[1]) <= k.radius_m + cfg.split_margin_m
             if not near.any():
                 continue
             for lab in np.unique(labels[near]):

@@ -186,9 +186,11 @@ def test_two_movers_merged_into_one_wide_cluster_are_each_cut_out():
         tracker._tracks.append(k)
     xy = np.stack([np.linspace(-1.0, 1.0, 41), np.full(41, 1.0)], axis=1)
     labels = tracker._split_merged(0.0, xy, np.zeros(41, dtype=int))
-    near = lambda x: np.hypot(xy[:, 0] - x, xy[:, 1] - 1.0) <= 0.2 + tracker.config.gate_m
+    near = lambda x: np.hypot(xy[:, 0] - x, xy[:, 1] - 1.0) <= 0.2 + tracker.config.split_margin_m
+    first, second = labels[near(0.5) & ~near(0.9)], labels[near(0.9) & ~near(0.5)]
     assert len(np.unique(labels)) == 3 and (labels[~(near(0.5) | near(0.9))] == 0).all()
-    assert (labels[near(0.9)] == labels[near(0.9)][0]).all() and labels[near(0.9)][0] != 0
+    assert len(set(first)) == len(set(second)) == 1
+    assert first[0] != 0 and second[0] != 0 and first[0] != second[0]
 
 
 def test_evading_brakes_off_a_movers_lane_toward_a_disc_it_halts_short_of():
