@@ -17,7 +17,7 @@ SUITES = {
     "chaos": "issue 18: runs under random kills, stops, garbage floods, far goals and bad maps",
     "nav": "navigation over many worlds (packaged, a folder, BARN, generated): success, contacts, SPL, BARN score",
     "perf": "performance: codec, bus, sim, planner, controller, recorder, end to end",
-    "scaling": "how plan time, plan length and the control step grow with map size, obstacles, beams and movers (PNG, JSON)",
+    "scaling": "how the plan, the control step, the simulator, the recorder, scan to cmd_vel and a lockstep run grow with the work (PNG, JSON)",
 }
 
 

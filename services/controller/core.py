@@ -238,8 +238,9 @@ class Controller:
             # was then held there until the timeout.
             held = cfg.stop_hypothesis and v0 > cfg.stop_hypothesis_above_mps
             hypotheses = moving + [tracking.stopped(m) for m in moving] if held else moving
-            bc = tracking.braking_clearance(local, v, dt, lim.max_decel_mps2, cfg.stop_wait_s, hypotheses, inp.pose,
-                                            refine_m, cfg.prediction_growth_mps)  # only contacts matter here
+            braked_xy, braked_tau = window.braking_path(local, v, dt, lim.max_decel_mps2, cfg.stop_wait_s)
+            bc = tracking.predicted_clearance(braked_xy, braked_tau, hypotheses, inp.pose, refine_m,
+                                              cfg.prediction_growth_mps)  # only contacts matter here
             bc -= cfg.robot_radius_m
             hit = (bc[:, 1:] <= cfg.contact_margin_m) & (bc[:, 1:] < bc[:, :1] - 1e-9)
             # held on, not braked, the pair keeps pass_margin_m off every predicted track over the whole
@@ -251,7 +252,7 @@ class Controller:
                 # go on through rather than stop in its way (paper-dyn-6 seed 0: braked to a halt in a
                 # disc's lane, 0.2 m off its center)
                 ok, passing = rolling, True
-            elif not ok.any() and (sound := ok_static | self._brakes_clear(local, v, static, reach_m, refine_m)).any():
+            elif not ok.any() and (sound := ok_static | self._brakes_clear(braked_xy, static, reach_m, refine_m)).any():
                 # every pair whose braking path (or held-on rollout) is free of static obstacles is (or may
                 # be) run into when braked. A pair whose way out (held, then accelerated on its arc:
                 # window.escape_rollout) meets nothing in the horizon goes on out through, chosen by the
@@ -277,7 +278,7 @@ class Controller:
                 if not escaping:
                     first = np.minimum(first, hit.shape[1])  # none in the horizon: ties go to clearance
                     evade = np.where(sound, first + np.clip(least, -1.0, 1.0) / 4.0, -np.inf)
-                    # above every pair some predicted disc comes within the contact margin of
+                    # untouched pairs rank above every pair that a predicted disc comes within the margin of
                     evade = np.where(untouched, hit.shape[1] + 2.0 + np.minimum(braked_least, 1.0), evade)
 
         xi = None
@@ -360,12 +361,11 @@ class Controller:
         hit = (c[:, 1:] <= cfg.contact_margin_m) & (c[:, 1:] < c[:, :1] - 1e-9)
         return np.where(hit.any(axis=1), np.argmax(hit, axis=1).astype(float), np.inf), c.min(axis=1)
 
-    def _brakes_clear(self, local, v, static, reach_m: float, refine_m: float) -> np.ndarray:
-        """(N,) bool: the candidate's braking path (held one period, braked at the limit along its arc)
-        keeps more than the safety margin off every static point."""
+    def _brakes_clear(self, braked_xy, static, reach_m: float, refine_m: float) -> np.ndarray:
+        """(N,) bool: the candidate's braking path (window.braking_path: held one period, braked at the
+        limit along its arc, then standing) keeps more than the safety margin off every static point."""
         cfg = self.config
-        xy, _ = window.braking_path(local, v, cfg.control_period_s, cfg.limits.max_decel_mps2, 0.0)
-        c = window.point_clearance(xy, static, reach_m, cfg.grid_resolution_m, refine_m) - cfg.robot_radius_m
+        c = window.point_clearance(braked_xy, static, reach_m, cfg.grid_resolution_m, refine_m) - cfg.robot_radius_m
         return c.min(axis=1) > cfg.safety_margin_m
 
     def _staleness(self, inp: Input) -> str:

@@ -23,7 +23,6 @@ from dataclasses import dataclass, field, fields
 import numpy as np
 
 from wolfnav.controller.density import Returns
-from wolfnav.controller.window import braking_path
 from wolfnav.errors import InputError
 from wolfnav.params import param
 
@@ -533,14 +532,3 @@ def predicted_clearance(query: np.ndarray, tau_s: np.ndarray, moving: list[Movin
             out[rows] = np.minimum(out[rows], dx)
     return out
 
-
-def braking_clearance(local: np.ndarray, v: np.ndarray, dt: float, decel_mps2: float, extra_s: float,
-                      moving: list[MovingObstacle], pose, reach_m: float = math.inf,
-                      growth_mps: float = 0.0) -> np.ndarray:
-    """Surface distance (N, K + 1) to the predicted moving obstacles while a candidate is held for one
-    period and then braked to a halt at decel_mps2 along its own arc, and for extra_s after the halt
-    (something moving keeps coming at a stopped robot), K = steps of dt over that time.
-
-    The poses come from the candidate's constant-(v, ω) rollout (window.braking_path)."""
-    xy, tau = braking_path(local, v, dt, decel_mps2, extra_s)
-    return predicted_clearance(xy, tau, moving, pose, reach_m, growth_mps)
