@@ -79,11 +79,16 @@ def throughput(endpoint: str, n: int, folder: str, beams: int = 360, timeout_s: 
     from wolfnav.logs.reader import read_log
     path = os.path.join(folder, f"throughput-{beams}.mcap")
     rec = _spawn(["-m", "wolfnav.cli", "recorder", "-o", path, "--connect", endpoint])
-    pub = _spawn(["-c", PUBLISHER, endpoint, str(n), str(beams)])
-    out, err = pub.communicate(timeout=timeout_s)
-    size, send_s = out.split()
-    _recorded(path, n, timeout_s=30.0)
-    rc = stop_process_group(rec)
+    pub = None
+    try:
+        pub = _spawn(["-c", PUBLISHER, endpoint, str(n), str(beams)])
+        out, err = pub.communicate(timeout=timeout_s)
+        size, send_s = out.split()
+        _recorded(path, n, timeout_s=30.0)
+    finally:  # a publisher that hangs or fails leaves neither it nor the recorder behind
+        if pub is not None and pub.poll() is None:
+            stop_process_group(pub)
+        rc = stop_process_group(rec)
     log = read_log(path, keys=["scan"])
     times = [m.log_time_ns for m in log.messages]
     span = (max(times) - min(times)) * 1e-9 if len(times) > 1 else float("nan")
