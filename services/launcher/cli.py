@@ -257,10 +257,23 @@ def start_graph(services: list[ServiceProcess], buses: dict[str, Node], publish_
     return wait_alive(buses, after_goal, timeout_s)
 
 
-def stop_graph(services: list[ServiceProcess]) -> None:
-    """Everyone stopped; the recorder (stop = "last") after the others, so it gets all they said."""
-    stop_all([s for s in services if s.spec.stop != "last"])
-    stop_all([s for s in services if s.spec.stop == "last"])
+# A recorder stopped writes out what it still holds and waits for what is on its way (at most its
+# drain_max_s, 5 s); on a loaded machine that takes longer, and SIGTERM/SIGKILL would cut it short.
+LAST_STOP_TIMEOUT_S = 30.0
+
+
+def stop_graph(services: list[ServiceProcess]) -> dict[str, str]:
+    """Everyone stopped; the recorder (stop = "last") after the others, so it gets all they said.
+    Returns those that did not stop cleanly, and how (supervisor.stop_all)."""
+    unclean = stop_all([s for s in services if s.spec.stop != "last"])
+    return unclean | stop_all([s for s in services if s.spec.stop == "last"], timeout_s=LAST_STOP_TIMEOUT_S)
+
+
+def unfinished_recordings(services: list[ServiceProcess], unclean: dict[str, str]) -> dict[str, str]:
+    """Recording path -> why it is not a finished file: its recorder did not stop cleanly (it
+    was killed, so the file has no summary and no index, or it exited non-zero: its counts differ)."""
+    return {s.spec.output: f"its recorder ({s.name}) ended with {unclean[s.name]} when stopped"
+            for s in services if s.spec.command == "recorder" and s.name in unclean and s.spec.output}
 
 
 class _Progress:
@@ -433,11 +446,18 @@ def main(args: argparse.Namespace) -> int:
                 mo.finish(False, "interrupted")
         exit_code = 0 if all(mo.outcome.reached for mo in monitors) else 1
     finally:
-        stop_graph(services)
+        unfinished = unfinished_recordings(services, stop_graph(services))
         for b in reversed(list(buses.values())):
             b.close()
 
     summary = summarize(robots, {s.spec.namespace: s.spec.output for s in services if s.spec.command == "recorder"})
+    if unfinished:
+        # a run whose recording is broken did not do its whole job, however it drove
+        for path, why in unfinished.items():
+            log.error("the recording %s is not finished: %s (`wolfnav report` recovers what reached the disk)",
+                      path, why)
+        summary["unfinished_recordings"] = unfinished
+        exit_code = 1
     summary.update(scenario=scenario.name, planner=args.planner, controller=args.controller, seed=args.seed,
                    rate=args.rate, restarts={s.name: s.restarts for s in services if s.restarts})
     if viz_file is not None:

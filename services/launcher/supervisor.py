@@ -156,13 +156,18 @@ class ServiceProcess:
                 pass
 
     def signal(self, signum: int) -> None:
-        if signum in (signal.SIGINT, signal.SIGTERM):
+        """`signum` to the process group. A stop signal closes the stop pipe too and is followed by
+        SIGCONT, as systemd does: a stopped process (SIGSTOP, a debugger's) acts on neither until
+        it runs again, and the stop would wait out every timeout before ending in SIGKILL."""
+        stopping = signum in (signal.SIGINT, signal.SIGTERM)
+        if stopping:
             self._close_stop_pipe()
         if self.running:
-            try:
-                os.killpg(self.proc.pid, signum)
-            except ProcessLookupError:
-                pass
+            for sig in (signum, signal.SIGCONT) if stopping else (signum,):
+                try:
+                    os.killpg(self.proc.pid, sig)
+                except ProcessLookupError:
+                    pass
 
     def wait(self, timeout_s: float) -> bool:
         if self.proc is None:
@@ -189,10 +194,14 @@ class ServiceProcess:
             return ""
 
 
-def stop_all(services: list[ServiceProcess], timeout_s: float = 10.0, term_s: float = 3.0) -> None:
+def stop_all(services: list[ServiceProcess], timeout_s: float = 10.0, term_s: float = 3.0) -> dict[str, str]:
     """SIGINT everyone at once; whoever is still there after timeout_s logs its thread stacks and
     gets SIGTERM (the other stop signal: a recorder still finishes its file), then after term_s
-    SIGKILL."""
+    SIGKILL. Returns, by name, how each one that ran ended when it did not end cleanly: "exit N"
+    (N != 0), "SIGTERM" (it needed the second signal) or "SIGKILL"; a clean stop (exit 0) is left
+    out. A recorder that is not clean has left its file unfinished or its counts unequal."""
+    unclean: dict[str, str] = {}
+    was_running = {s.name for s in services if s.running}
     for s in services:
         s.signal(signal.SIGINT)
         s.close_gate()
@@ -201,6 +210,7 @@ def stop_all(services: list[ServiceProcess], timeout_s: float = 10.0, term_s: fl
         if not s.wait(max(0.0, deadline - time.monotonic())):
             log.warning("%s did not stop within %.0f s of SIGINT: its thread stacks go to %s, then SIGTERM",
                         s.name, timeout_s, s.log_path)
+            unclean[s.name] = "SIGTERM"
             if s.running:
                 s.note(f"not stopped {timeout_s:.0f} s after SIGINT and its stop pipe's close: "
                        f"{signal_state(s.proc.pid)}")
@@ -208,5 +218,10 @@ def stop_all(services: list[ServiceProcess], timeout_s: float = 10.0, term_s: fl
             s.signal(signal.SIGTERM)
             if not s.wait(term_s):
                 log.warning("%s did not stop on SIGTERM either: SIGKILL", s.name)
+                unclean[s.name] = "SIGKILL"
                 s.signal(signal.SIGKILL)
                 s.wait(5.0)
+        code = s.proc.returncode if s.proc is not None else None
+        if s.name in was_running and s.name not in unclean and code not in (None, 0):
+            unclean[s.name] = f"exit {code}"
+    return unclean

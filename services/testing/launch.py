@@ -155,13 +155,15 @@ class Launch:
                 if attempt == 4:
                     raise
 
-    def stop(self) -> None:
-        """Every service stopped (SIGINT, SIGKILL after 10 s), the recorder last; the sessions closed."""
+    def stop(self) -> dict[str, str]:
+        """Every service stopped (SIGINT, then SIGTERM after 10 s, SIGKILL after 3 s more), the
+        recorder last; the sessions closed. Returns recording path -> why it is unfinished (its
+        recorder needed more than SIGINT, or exited non-zero), {} when every file is whole."""
         if not self._started:
-            return
+            return {}
         self._started = False
         try:
-            launcher.stop_graph(self.services)
+            return launcher.unfinished_recordings(self.services, launcher.stop_graph(self.services))
         finally:
             self._close_buses()
             _LIVE.discard(self)

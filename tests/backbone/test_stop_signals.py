@@ -154,3 +154,36 @@ def test_a_recorder_with_no_signals_and_no_pipe_watcher_still_stops_cleanly_from
     _start_then_stop_cleanly([sys.executable, "-c", DEAF_NO_WATCHER, str(path)], "recording", tmp_path)
     with open(path, "rb") as f:
         assert make_reader(f).get_summary() is not None  # a finished file, footer and all
+
+
+def test_a_stopped_service_is_stopped_cleanly_at_once_and_a_deaf_one_is_reported(tmp_path):
+    """stop_all follows its stop signals with SIGCONT (a SIGSTOPped service used to sit out 13 s of
+    escalation until SIGKILL), and names whoever did not end with exit 0, and how."""
+    import os
+    import signal
+    import time
+    from wolfnav.launcher.supervisor import ServiceProcess, stop_all
+    from wolfnav.netutil import pid_running
+
+    paused = ServiceProcess("router", ["router", "--listen", "tcp/127.0.0.1:0"], dict(os.environ),
+                            tmp_path / "router.log")
+    deaf = ServiceProcess("deaf", [sys.executable, "-c", "import signal, time; signal.signal(signal.SIGUSR1, signal.SIG_IGN); "
+                                   "signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT, signal.SIGTERM}); "
+                                   "print('ready', flush=True); time.sleep(120)"], dict(os.environ), tmp_path / "deaf.log", foreign=True)
+    for s in (paused, deaf):
+        s.start()
+    try:
+        deadline = time.monotonic() + 30
+        while not ("routing" in paused.tail() and "ready" in deaf.tail()) and time.monotonic() < deadline:
+            time.sleep(0.05)
+        assert "routing" in paused.tail() and "ready" in deaf.tail(), (paused.tail(), deaf.tail())
+        os.kill(paused.proc.pid, signal.SIGSTOP)
+        t0 = time.monotonic()
+        assert stop_all([paused], timeout_s=10.0) == {}
+        assert paused.proc.returncode == 0 and time.monotonic() - t0 < 10.0, paused.tail()
+        assert stop_all([deaf], timeout_s=0.5, term_s=0.5) == {"deaf": "SIGKILL"}
+    finally:
+        for s in (paused, deaf):
+            if s.proc is not None and pid_running(s.proc.pid):
+                os.killpg(s.proc.pid, 9)
+                s.proc.wait()

@@ -44,6 +44,17 @@ def summary(out: str) -> dict:
     return json.loads(out.strip().splitlines()[-1])
 
 
+def why(s: dict, err: str, log: Path) -> str:
+    """What a failed run's assertion shows: the summary, the launcher's stderr, and for a recording
+    left unfinished its recorder's own log (its stacks and signal state when it would not stop)."""
+    text = f"{s}\n--- launcher stderr ---\n{err[-2000:]}"
+    if s.get("unfinished_recordings") or "recorder" in (s.get("restarts") or {}):
+        rec_log = Path(log).with_suffix(".services") / "recorder.log"
+        if rec_log.exists():
+            text += f"\n--- {rec_log} ---\n" + "\n".join(rec_log.read_text(errors="replace").splitlines()[-80:])
+    return text
+
+
 def read_log(path: Path):
     """[(topic, log_time, data)] of a finished or recovered MCAP, in file order."""
     with open(path, "rb") as f:
@@ -143,7 +154,8 @@ def test_every_packaged_scenario_reaches_the_goal_without_collision(scenario, tm
     else:
         code, out, err, log = run(scenario, "--rate", "0", *extra, tmp_path=tmp_path)
     s = summary(out)
-    assert code == 0 and s["reached"], (s, err[-2000:])
+    assert code == 0 and s["reached"], why(s, err, log)
+    assert not s["restarts"], why(s, err, log)  # the log read below is then one whole file
     assert s["collisions"] == 0
     assert s["path_length_m"] > 0 and s["min_clearance_m"] > 0
     msgs = read_log(log)
@@ -304,7 +316,7 @@ def kill_mid_run(tmp_path, service, at_s, rate, scenario="paper-s1"):
     finally:
         clock.close()
     s = summary(out)
-    assert proc.returncode == 0 and s["reached"] and s["collisions"] == 0, (s, err[-2000:])
+    assert proc.returncode == 0 and s["reached"] and s["collisions"] == 0, why(s, err, log)
     assert s["restarts"] == {service: 1}
     clock.summary = s
     return clock, log
