@@ -10,7 +10,8 @@
   process, so one clock; wolfnav.report.metrics computes it). The sim's publish and the recorder's
   receive add the same bus hop to both ends, so the difference is controller plus two bus hops.
 
-quick=True: the RTF on paper-s2 alone and the latency over the first 8 sim seconds of paper-s2.
+quick=True: the RTF on paper-s2 alone and the latency over the first 4 sim seconds of paper-s2
+(about 40 scans: the test's form, whose numbers are not the measurement).
 """
 from __future__ import annotations
 
@@ -74,7 +75,7 @@ def measure(quick: bool) -> list[dict]:
     with tempfile.TemporaryDirectory(prefix="wolfnav-e2e-") as tmp:
         folder = Path(tmp)
         rows = [real_time_factor(name, folder) for name in scenarios]
-        rows.append(control_latency(LATENCY_SCENARIO, 8.0 if quick else None, folder))
+        rows.append(control_latency(LATENCY_SCENARIO, 4.0 if quick else None, folder))
     return rows
 
 

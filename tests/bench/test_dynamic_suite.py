@@ -51,14 +51,22 @@ def test_bad_counts_and_methods_are_input_errors():
     assert dynamic.parse_counts("3,1,3") == [1, 3]
 
 
+QUICK_METHODS = ("dwa", "fusion")  # one round of the two jobs; the other methods are flags on these
+
+
+def test_every_default_method_is_a_known_one():
+    assert set(dynamic.DEFAULT_METHODS) <= set(dynamic.METHODS)
+    assert dynamic.parse_methods(",".join(dynamic.DEFAULT_METHODS)) == list(dynamic.DEFAULT_METHODS)
+
+
 @pytest.mark.process
 def test_suite_one_seed_one_count(tmp_path):
-    assert dynamic.main(_args(seeds=1, counts="1", out=tmp_path, timeout=60)) == 0
+    assert dynamic.main(_args(seeds=1, counts="1", out=tmp_path, timeout=60, methods=",".join(QUICK_METHODS))) == 0
     (out,) = tmp_path.glob("dynamic-*.json")
     doc = json.loads(out.read_text())
     assert doc["suite"] == "dynamic" and doc["counts"] == [1] and doc["seeds"] == 1
-    assert {r["method"] for r in doc["rows"]} == set(dynamic.DEFAULT_METHODS)
-    assert len(doc["runs"]) == len(dynamic.DEFAULT_METHODS)
+    assert {r["method"] for r in doc["rows"]} == set(QUICK_METHODS)
+    assert len(doc["runs"]) == len(QUICK_METHODS)
     for row in doc["rows"]:
         assert 0.0 <= row["success"] <= 1.0 and 0.0 <= row["collided"] <= 1.0
         for key in ("path_m", "path_std_m", "time_s", "min_clear_m", "mean_clear_m"):
@@ -67,7 +75,7 @@ def test_suite_one_seed_one_count(tmp_path):
     for run in doc["runs"]:
         assert "error" not in run and run["exit_code"] in (0, 1)
     stem = out.stem
-    for png in [f"{stem}-fig10.png"] + [f"{stem}-fig9-{m}.png" for m in dynamic.DEFAULT_METHODS]:
+    for png in [f"{stem}-fig10.png"] + [f"{stem}-fig9-{m}.png" for m in QUICK_METHODS]:
         assert (tmp_path / png).stat().st_size > 1000, png
     assert list((tmp_path).glob("dynamic-*/*.mcap")), "recordings kept"
 

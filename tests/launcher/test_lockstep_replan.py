@@ -6,6 +6,8 @@ The world forces replans: a gate (a moving box, so not on the planner's map) clo
 and slides open slowly, the robot waits behind it, makes no progress for 5 s and asks.
 """
 import json
+import os
+import signal
 import subprocess
 from pathlib import Path
 
@@ -40,12 +42,26 @@ velocity = [0.0, 0.06]   # a gap opens below it, wide enough for the robot after
 """
 
 
-def run_lockstep(scenario: str, seed: int, log: Path) -> dict:
-    cmd = wolfnav_cmd("run", scenario, "--rate", "0", "--seed", str(seed), "--timeout", "40", "--json", "--quiet",
-                      "--record", str(log), "--service-logs", str(log.with_suffix(".services")))
-    proc = subprocess.run(cmd, cwd=REPO, capture_output=True, text=True, timeout=300)
-    assert proc.returncode in (0, 1), proc.stderr[-2000:]  # 1: ran but missed the goal; still comparable
-    return json.loads(proc.stdout.strip().splitlines()[-1])
+def run_lockstep(scenario: str, seed: int, *logs: Path) -> list[dict]:
+    """One lockstep run per log, all at once (their outcome may not depend on a neighbour's load);
+    their summaries."""
+    procs = [subprocess.Popen(wolfnav_cmd("run", scenario, "--rate", "0", "--seed", str(seed), "--timeout", "40",
+                                          "--json", "--quiet", "--record", str(log),
+                                          "--service-logs", str(log.with_suffix(".services"))),
+                              cwd=REPO, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                              start_new_session=True) for log in logs]
+    out = []
+    try:
+        for proc in procs:
+            stdout, stderr = proc.communicate(timeout=300)
+            assert proc.returncode in (0, 1), stderr[-2000:]  # 1: ran but missed the goal; still comparable
+            out.append(json.loads(stdout.strip().splitlines()[-1]))
+    finally:
+        for proc in procs:
+            if proc.poll() is None:
+                os.killpg(proc.pid, signal.SIGKILL)
+                proc.wait()
+    return out
 
 
 def messages(log: Path, topic: str) -> list[bytes]:
@@ -66,7 +82,7 @@ def test_two_lockstep_runs_with_replans_give_identical_odometry(tmp_path):
     scenario = tmp_path / "gate.toml"
     scenario.write_text(GATE)
     a, b = tmp_path / "a.mcap", tmp_path / "b.mcap"
-    sa, sb = run_lockstep(str(scenario), 5, a), run_lockstep(str(scenario), 5, b)
+    sa, sb = run_lockstep(str(scenario), 5, a, b)
     # reaching the goal is not the point here (the controller's stuck handling decides that)
     assert (sa["reached"], sa["collisions"], sa["time_s"]) == (sb["reached"], sb["collisions"], sb["time_s"]), (sa, sb)
 

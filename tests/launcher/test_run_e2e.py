@@ -40,6 +40,24 @@ def run(*args, tmp_path: Path, name="run", wait=True, timeout=300):
     return proc.returncode, out, err, log
 
 
+def run_together(*runs: tuple, tmp_path: Path, timeout=300) -> list[tuple]:
+    """Each of `runs` (run()'s args, name) started at once, then all waited for: run()'s results.
+    For lockstep runs that must agree: their outcome may not depend on a neighbour's load, and
+    two at once keep both cores busy (a lockstep run mostly waits on one service at a time)."""
+    started = [run(*args, tmp_path=tmp_path, name=name, wait=False) for args, name in runs]
+    results = []
+    try:
+        for proc, log in started:
+            out, err = proc.communicate(timeout=timeout)
+            results.append((proc.returncode, out, err, log))
+    finally:
+        for proc, _ in started:
+            if proc.poll() is None:
+                os.killpg(proc.pid, signal.SIGKILL)
+                proc.wait()
+    return results
+
+
 def summary(out: str) -> dict:
     return json.loads(out.strip().splitlines()[-1])
 
@@ -250,8 +268,9 @@ def test_same_seed_gives_identical_odom_sequences(tmp_path):
     mover (obstacle 9) at t = 17.0 s, after a recovery and a replan, and does so identically every time. The second run speaks
     rmw_zenoh_cpp's keys and attachments (--ros-discovery rmw_zenoh) and must not differ: the same
     topics recorded under their ROS names, the same payloads."""
-    a = run("paper-dyn-2", "--rate", "0", "--seed", "5", tmp_path=tmp_path, name="a")
-    b = run("paper-dyn-2", "--rate", "0", "--seed", "5", "--ros-discovery", "rmw_zenoh", tmp_path=tmp_path, name="b")
+    a, b = run_together((("paper-dyn-2", "--rate", "0", "--seed", "5"), "a"),
+                        (("paper-dyn-2", "--rate", "0", "--seed", "5", "--ros-discovery", "rmw_zenoh"), "b"),
+                        tmp_path=tmp_path)
     assert a[0] in (0, 1), a[2][-1500:]
     assert_same_run(a, b)
 
@@ -304,7 +323,9 @@ def test_ros_2_sees_every_service_of_a_run_as_the_topic_table_gives_it(paper_s2,
 def kill_mid_run(tmp_path, service, at_s, rate, scenario="paper-s1"):
     """Start a run, SIGKILL `service` once sim time passes at_s, let the run finish.
 
-    Static scenarios: these runs are at real time, where a loaded machine (CI) delays commands, and
+    `rate` is not lockstep (0), where time would hold for the dead service; 2 (twice real time)
+    keeps the wall clock short where the robot waits for the restarted service anyway. Static
+    scenarios: these runs follow the wall clock, where a loaded machine (CI) delays commands, and
     whether that ends in a contact then depends on where a mover happens to be, not on supervision."""
     proc, log = run(scenario, "--rate", rate, tmp_path=tmp_path, wait=False)
     state = wait_state(tmp_path / "run.services")
@@ -325,7 +346,7 @@ def kill_mid_run(tmp_path, service, at_s, rate, scenario="paper-s1"):
 def test_controller_killed_the_base_brakes_the_controller_returns_and_the_goal_is_reached(tmp_path):
     # u-trap, static: a restarted controller needs about a second of scans to re-track moving
     # obstacles, and at real time the outcome then depends on where a mover happens to be.
-    clock, log = kill_mid_run(tmp_path, "controller", 4.0, "1", scenario="u-trap")
+    clock, log = kill_mid_run(tmp_path, "controller", 4.0, "2", scenario="u-trap")
     assert clock.watchdog_seen, "the base's watchdog never engaged while the controller was gone"
     # The recorded speed falls while no commands come.
     odom = [codec.decode("nav_msgs/msg/Odometry", d) for t, _, d in read_log(log) if t == "/odom"]
@@ -335,13 +356,14 @@ def test_controller_killed_the_base_brakes_the_controller_returns_and_the_goal_i
 
 
 def test_planner_killed_the_controller_keeps_the_plan_and_the_planner_replans(tmp_path):
-    clock, log = kill_mid_run(tmp_path, "planner", 2.0, "1")  # real time: the run outlasts the restart
+    # real time: the run must outlast the restart (at rate 2 under load the goal came first)
+    clock, log = kill_mid_run(tmp_path, "planner", 2.0, "1")
     plans = [t for t, _, _ in read_log(log) if t == "/plan"]
     assert len(plans) >= 2, "the restarted planner did not republish"
 
 
 def test_recorder_killed_the_log_is_recoverable(tmp_path):
-    clock, log = kill_mid_run(tmp_path, "recorder", 5.0, "1")  # real time: seconds of data on disk
+    clock, log = kill_mid_run(tmp_path, "recorder", 5.0, "2")  # not lockstep: seconds of data on disk
     r = subprocess.run(wolfnav_cmd("report", str(log), "--json"), cwd=REPO, capture_output=True, text=True, timeout=120)
     assert r.returncode == 0, r.stderr
     assert "recover" in r.stderr.lower()
