@@ -113,7 +113,8 @@ def _wait_for_gate(stop: threading.Event) -> bool:
 def setup_logging(service: str) -> logging.Logger:
     level = os.environ.get("WOLFNAV_LOG", "INFO").upper()
     logging.basicConfig(level=getattr(logging, level, logging.INFO), stream=sys.stderr,
-                        format=f"%(asctime)s {service} %(levelname)s %(message)s", datefmt="%H:%M:%S")
+                        # milliseconds: a stop, a restart or a slow first plan is told apart by them
+                        format=f"%(asctime)s.%(msecs)03d {service} %(levelname)s %(message)s", datefmt="%H:%M:%S")
     return logging.getLogger(f"wolfnav.{service}")
 
 

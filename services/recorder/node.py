@@ -103,6 +103,8 @@ def record(node: Node, path: str, meta: dict[str, str], params: RecorderParams =
     # stopping: what is still on its way comes in until the bus is quiet (bounded), then nothing
     # more is taken and whatever is queued goes in
     t_stop = time.monotonic()
+    log.info("stopping: %d messages queued; taking what still arrives until %.1f s of quiet (at most %.1f s)",
+             inbox.qsize(), params.drain_quiet_s, params.drain_max_s)
     while time.monotonic() - t_stop < params.drain_max_s:
         if not take(0.02) and time.monotonic() - last_arrival[0] >= params.drain_quiet_s:
             break
@@ -111,9 +113,11 @@ def record(node: Node, path: str, meta: dict[str, str], params: RecorderParams =
         log.info("stopping after %.1f s with messages still arriving", params.drain_max_s)
     with gate:
         closing = True
+    left = inbox.qsize()
     while take(0.0):
         pass
     rec.finish()
+    log.info("stopped %.2f s after the stop: %d queued at the close, written", time.monotonic() - t_stop, left)
     counts = ", ".join(f"{k} {rec.received[k]}/{rec.written[k]}" for k in sorted(rec.written))
     log.info("finished %s: received/written per key: %s", path, counts or "nothing")
     bad = rec.mismatched()
