@@ -132,6 +132,7 @@ class Node:
         self.handler_errors: Counter[str] = Counter()  # per key: handler or callback exceptions
         self.stop = stop if stop is not None else threading.Event()  # set by a signal watcher the caller installed
         self.stop_check = lambda: None  # run_service's poll of the launcher's stop pipe (bus/service.py)
+        self.wake_hooks: list[Callable[[], None]] = []  # wake() calls these too: a loop's own queue (bus/inbox.py)
         self._warn = _RateLimitedLog()
         self._events: "queue.Queue[Event]" = queue.Queue(maxsize=queue_size)
         self._entities: list[Any] = []
@@ -321,11 +322,13 @@ class Node:
 
     def wake(self) -> None:
         """End a `next_event` wait now (called once `stop` is set, so a stopping service does not
-        sit out the rest of its poll)."""
+        sit out the rest of its poll), and a wait on any queue of the loop's in `wake_hooks`."""
         try:
             self._events.put_nowait(_WAKE)
         except queue.Full:  # a full queue wakes the reader anyway
             pass
+        for hook in self.wake_hooks:
+            hook()
 
     def drain(self) -> list[Event]:
         out = []

@@ -42,12 +42,10 @@ STOP_PIPE_ENV = "WOLFNAV_STOP_PIPE"  # a pipe's read end: its end of file means 
 
 def _watch_stop_pipe(on_stop: Callable[[int], None]) -> int | None:
     """A stop that needs no signal: the launcher holds the write end of a pipe and closes it to
-    stop the service (or the kernel does, when the launcher dies). CI saw a recorder heed neither
-    SIGINT nor SIGTERM for 13 s, its main loop running and both signal paths of stopsignal idle,
-    until SIGKILL cut its file short; the cause was not found, so the stop no longer rests on
-    signals alone. It happened again (2026-12-17) with this watcher in place, and its thread was
-    not among the recorder's stacks: so the service's own loop also polls the pipe (the fd
-    returned, `stop_pipe_poll`), and a pipe the watcher cannot read is logged, not ignored."""
+    stop the service (or the kernel does, when the launcher dies). The service's own loop also
+    polls the pipe (the fd returned, `stop_pipe_poll`), and a pipe the watcher cannot read is
+    logged, not ignored. (CI's recorder that heeded neither signal nor this pipe had seen the stop
+    on every path: its loop was stuck in SimpleQueue's timed wait and never looked; bus/inbox.py.)"""
     text = os.environ.pop(STOP_PIPE_ENV, "")
     if not text:
         return None

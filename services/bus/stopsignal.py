@@ -9,8 +9,8 @@ next executes bytecode. Here the C-level handler writes the signal number to a p
 `on_stop`, whatever the main thread is doing.
 
 The Python-level handler is a second path to the same callback, for a stop byte that never
-reaches the pipe (seen once under load: a recorder ignored SIGINT for 10 s, its watcher waiting
-in os.read and its main thread looping normally; the cause was not found). It runs in the main
+reaches the pipe. (The recorder that seemed to ignore SIGINT under load had its stop set; its main
+thread was stuck in SimpleQueue's timed wait and never looked: bus/inbox.py.) It runs in the main
 thread between bytecodes, so it must not take a lock there: it starts a raw thread
 (_thread.start_new_thread takes no Python-level lock) that calls `on_stop`. `on_stop` may thus
 run twice for one signal; it must be idempotent (setting an Event is).

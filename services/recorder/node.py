@@ -17,11 +17,11 @@ import argparse
 import datetime as _dt
 import logging
 import os
-import queue
 import threading
 import time
 from dataclasses import replace
 
+from wolfnav.bus.inbox import Inbox
 from wolfnav.bus.node import Node
 from wolfnav.bus.service import add_service_arguments, run_service
 from wolfnav.errors import InputError
@@ -63,7 +63,7 @@ def parse_meta(items: list[str]) -> dict[str, str]:
 
 def record(node: Node, path: str, meta: dict[str, str], params: RecorderParams = RecorderParams()) -> int:
     wall_minus_mono = time.time_ns() - time.monotonic_ns()  # log_time: wall clock at arrival
-    inbox: "queue.SimpleQueue[tuple[str, bytes, int]]" = queue.SimpleQueue()
+    inbox = Inbox()  # of (key, payload, log_time_ns); not SimpleQueue's own timed wait (wolfnav.bus.inbox)
     try:
         writer = LogWriter(path, node.namespace,
                            {"recorder.start_ns": str(time.time_ns()), "cmd_vel_type": node.options.cmd_vel_type, **meta},
@@ -84,15 +84,18 @@ def record(node: Node, path: str, meta: dict[str, str], params: RecorderParams =
             last_arrival[0] = time.monotonic()
             inbox.put((key, payload, recv_ns + wall_minus_mono))
 
-    def take(timeout_s: float) -> bool:
-        try:
-            item = inbox.get(timeout=timeout_s)
-        except queue.Empty:
-            return False
+    def write(item: tuple[str, bytes, int]) -> None:
         with node.guard(item[0]):
             rec.on_message(*item)
+
+    def take(timeout_s: float) -> bool:
+        item = inbox.get(timeout_s)
+        if item is None:
+            return False
+        write(item)
         return True
 
+    node.wake_hooks.append(inbox.wake)  # a stop ends the loop's wait at once
     node.subscribe_raw("**", on_raw, history=True)
     node.declare_alive()  # only now: a lockstep sim holding for the recorder may go on
     log.info("recording %s into %s", f"{node.namespace}/**" if node.namespace else "**", path)
@@ -114,8 +117,9 @@ def record(node: Node, path: str, meta: dict[str, str], params: RecorderParams =
     with gate:
         closing = True
     left = inbox.qsize()
-    while take(0.0):
-        pass
+    for item in inbox.drain():
+        write(item)
+    inbox.close()
     rec.finish()
     log.info("stopped %.2f s after the stop: %d queued at the close, written", time.monotonic() - t_stop, left)
     counts = ", ".join(f"{k} {rec.received[k]}/{rec.written[k]}" for k in sorted(rec.written))

@@ -9,10 +9,10 @@ from __future__ import annotations
 import argparse
 import logging
 import os
-import queue
 
 from wolfnav.schemas import codec, validate
 from wolfnav import topics
+from wolfnav.bus.inbox import Inbox
 from wolfnav.bus.node import Node
 from wolfnav.bus.service import add_service_arguments, run_service
 from wolfnav.recorder.node import default_path
@@ -28,16 +28,17 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def serve(node: Node, viz: RerunLogger) -> int:
-    inbox: "queue.SimpleQueue[tuple[str, bytes]]" = queue.SimpleQueue()
+    inbox = Inbox()  # not SimpleQueue's own timed wait (wolfnav.bus.inbox)
+    node.wake_hooks.append(inbox.wake)
     node.subscribe_raw("**", lambda key, payload, _ns: inbox.put((key, payload)), history=True)
     shown = 0
     while True:
-        try:
-            key, payload = inbox.get(timeout=0.1) if not node.stop.is_set() else inbox.get_nowait()
-        except queue.Empty:
+        item = inbox.get(0.1 if not node.stop.is_set() else 0.0)
+        if item is None:
             if node.stop.is_set():
                 break  # stopping, and what had arrived is drawn
             continue
+        key, payload = item
         if key not in topics.TOPICS:
             continue
         try:
@@ -47,6 +48,7 @@ def serve(node: Node, viz: RerunLogger) -> int:
             continue
         with node.guard(key):
             shown += viz.log_message(key, msg)
+    inbox.close()
     viz.rec.flush()
     log.info("logged %d messages to Rerun", shown)
     return 0
