@@ -14,7 +14,7 @@ def test_my_controller_reaches_the_goal(wolfnav_launch):
     cmd = run.bus.wait_for("cmd_vel", lambda c: c.twist.linear.x > 0.1, timeout_s=60)  # it drives
     assert abs(cmd.twist.angular.z) <= 0.5
     summary = run.wait_done()
-    run.stop()  # the recorder finishes its file
+    assert run.stop() == {}  # the recorder finished its file ({path: why} if not)
     assert summary["reached"], summary["reason"]
     assert_reached(run, within_s=40)  # about 31 s: 14.6 m along the plan at up to 0.5 m/s
     assert_no_contact(run)
