@@ -272,8 +272,13 @@ def stop_graph(services: list[ServiceProcess]) -> dict[str, str]:
 def unfinished_recordings(services: list[ServiceProcess], unclean: dict[str, str]) -> dict[str, str]:
     """Recording path -> why it is not a finished file: its recorder did not stop cleanly (it
     was killed, so the file has no summary and no index, or it exited non-zero: its counts differ)."""
-    return {s.spec.output: f"its recorder ({s.name}) ended with {unclean[s.name]} when stopped"
+    return {current_output(s): f"its recorder ({s.name}) ended with {unclean[s.name]} when stopped"
             for s in services if s.spec.command == "recorder" and s.name in unclean and s.spec.output}
+
+
+def current_output(s: ServiceProcess) -> str:
+    """Where a writer's running process writes: its output, or after restarts the latest part (_restart)."""
+    return next_part(s.spec.output, s.restarts) if s.restarts else s.spec.output
 
 
 class _Progress:
@@ -537,7 +542,7 @@ def next_part(output: str, restarts: int) -> str:
 
 def _restart(s: ServiceProcess, rosout, t: float, log) -> None:
     if s.spec.output:
-        s.argv = s.spec.argv(output=next_part(s.spec.output, s.restarts))
+        s.argv = s.spec.argv(output=current_output(s))
     s.start()
     log.info("restarted %s (try %d/%d)", s.name, s.restarts, s.max_restarts)
     rosout.put(m.log(t, "launcher", f"restarted {s.name} (try {s.restarts}/{s.max_restarts})", 20))
