@@ -32,22 +32,25 @@ def serve(node: Node, viz: RerunLogger) -> int:
     node.wake_hooks.append(inbox.wake)
     node.subscribe_raw("**", lambda key, payload, _ns: inbox.put((key, payload)), history=True)
     shown = 0
-    while True:
-        item = inbox.get(0.1 if not node.stop.is_set() else 0.0)
-        if item is None:
-            if node.stop.is_set():
-                break  # stopping, and what had arrived is drawn
-            continue
-        key, payload = item
+
+    def draw(key: str, payload: bytes) -> int:
         if key not in topics.TOPICS:
-            continue
+            return 0
         try:
             msg = validate.decode(node.key_type(key), payload)  # cmd_vel: as --cmd-vel-type says
         except codec.DecodeError:
             node.dropped[key] += 1
-            continue
+            return 0
         with node.guard(key):
-            shown += viz.log_message(key, msg)
+            return viz.log_message(key, msg)
+        return 0  # it raised: the guard counted and logged it
+
+    while not node.stop.is_set():
+        item = inbox.get(0.1)
+        if item is not None:
+            shown += draw(*item)
+    for item in inbox.drain():  # stopping: what had arrived is drawn (a wake-up tick ends nothing)
+        shown += draw(*item)
     inbox.close()
     viz.rec.flush()
     log.info("logged %d messages to Rerun", shown)
