@@ -15,3 +15,18 @@ def spawn(args: list[str], endpoint: str | None = None, env: dict | None = None,
     """wolfnav.testing.procs.spawn, in the repository's root unless told otherwise."""
     kw.setdefault("cwd", REPO)
     return _kit.spawn(args, endpoint, env, **kw)
+
+
+def communicate_all(procs, timeout_s: float = 300) -> list[tuple[int, str, str]]:
+    """(exit status, stdout, stderr) of processes started together, waited for in turn; whichever is
+    still running when a wait fails is killed with its group."""
+    results = []
+    try:
+        for proc in procs:
+            out, err = proc.communicate(timeout=timeout_s)
+            results.append((proc.returncode, out, err))
+    finally:
+        for proc in procs:
+            if proc.poll() is None:
+                kill(proc)
+    return results

@@ -6,8 +6,6 @@ The world forces replans: a gate (a moving box, so not on the planner's map) clo
 and slides open slowly, the robot waits behind it, makes no progress for 5 s and asks.
 """
 import json
-import os
-import signal
 import subprocess
 from pathlib import Path
 
@@ -16,7 +14,7 @@ from mcap.reader import make_reader
 
 from wolfnav.schemas import codec
 from wolfnav.schemas.messages import to_sec
-from tests.procs import REPO, wolfnav_cmd
+from tests.procs import REPO, communicate_all, wolfnav_cmd
 
 pytestmark = pytest.mark.process
 
@@ -51,16 +49,9 @@ def run_lockstep(scenario: str, seed: int, *logs: Path) -> list[dict]:
                               cwd=REPO, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
                               start_new_session=True) for log in logs]
     out = []
-    try:
-        for proc in procs:
-            stdout, stderr = proc.communicate(timeout=300)
-            assert proc.returncode in (0, 1), stderr[-2000:]  # 1: ran but missed the goal; still comparable
-            out.append(json.loads(stdout.strip().splitlines()[-1]))
-    finally:
-        for proc in procs:
-            if proc.poll() is None:
-                os.killpg(proc.pid, signal.SIGKILL)
-                proc.wait()
+    for code, stdout, stderr in communicate_all(procs):
+        assert code in (0, 1), stderr[-2000:]  # 1: ran but missed the goal; still comparable
+        out.append(json.loads(stdout.strip().splitlines()[-1]))
     return out
 
 

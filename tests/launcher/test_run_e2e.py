@@ -21,7 +21,7 @@ from wolfnav.world.scenario import list_scenarios, load_scenario
 from wolfnav import topics
 from wolfnav.bus import rosgraph as rg
 from wolfnav.bus.discovery import type_hash
-from tests.procs import REPO, wolfnav_cmd
+from tests.procs import REPO, communicate_all, wolfnav_cmd
 from tests.rosside import RosSide, bridge_graph, bridge_routes, expected, rmw_entities, rmw_graph
 
 pytestmark = pytest.mark.process
@@ -45,17 +45,8 @@ def run_together(*runs: tuple, tmp_path: Path, timeout=300) -> list[tuple]:
     For lockstep runs that must agree: their outcome may not depend on a neighbour's load, and
     two at once keep both cores busy (a lockstep run mostly waits on one service at a time)."""
     started = [run(*args, tmp_path=tmp_path, name=name, wait=False) for args, name in runs]
-    results = []
-    try:
-        for proc, log in started:
-            out, err = proc.communicate(timeout=timeout)
-            results.append((proc.returncode, out, err, log))
-    finally:
-        for proc, _ in started:
-            if proc.poll() is None:
-                os.killpg(proc.pid, signal.SIGKILL)
-                proc.wait()
-    return results
+    done = communicate_all([proc for proc, _ in started], timeout)
+    return [(code, out, err, log) for (code, out, err), (_, log) in zip(done, started)]
 
 
 def summary(out: str) -> dict:
