@@ -75,8 +75,7 @@ def serve(node: Node, handler: PlannerHandler) -> int:
 
 def main(args: argparse.Namespace) -> int:
     handler = make_handler(args)  # bad options fail before any session opens
-    from wolfnav.planner import guide, pathcost
+    from wolfnav.planner.plan_cli import load_planner
 
-    pathcost.warm_up()  # the path-cost kernel's load (~0.4 s) before liveliness, not in the first plan
-    guide.warm_up()  # the same for the guide's A*
+    load_planner(args.planner)  # the guided planners' A* kernel before liveliness, not in the first plan
     return run_service(SERVICE, args, lambda node: serve(node, handler), token=False)

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import math
 import os
+import time
 from collections import OrderedDict
 from dataclasses import dataclass
 from functools import cached_property
@@ -160,7 +161,9 @@ class PathCost:
         if lookup not in ("cell", "table"):
             raise ValueError(f"unknown lookup {lookup!r}; choose cell or table")
         self.lookup = lookup
-        self.jit = jit  # lookup="cell" by the numba kernel: None = where numba is there, False = numpy only
+        # lookup="cell" by the numba kernel, where numba is there: None = once it pays (KERNEL_AFTER_S),
+        # True = at once, False = numpy only
+        self.jit = jit
         self.field = field
         self.offset = None if offset is None else np.asarray(offset, dtype=float).ravel()
         self.frame = None if frame is None else np.asarray(frame, dtype=float).reshape(2, 2)
@@ -216,12 +219,15 @@ class PathCost:
         """
         P = np.asarray(P, dtype=float)
         if self.lookup == "cell":
-            kernel = _cells_kernel() if self.jit is not False else None
+            kernel = None if self.jit is False else _cells_kernel() if self.jit else _kernel_worth_it()
             if kernel and P.ndim == 3 and P.shape[0] and P.shape[1] > 1 and self.field.clearance_m.dtype == np.float64:
                 out = self._measure_cells_jit(kernel, P)
                 if out is not None:
                     return out
-            return self._measure_cells(P)
+            t0 = time.perf_counter()
+            out = self._measure_cells(P)
+            _NUMPY_SPENT_S[0] += time.perf_counter() - t0
+            return out
         n, m, _ = P.shape
         a = P[:, :-1]
         d = P[:, 1:] - a
@@ -384,6 +390,20 @@ def _cells_loop(P, ox, oy, res, step, infl, clearance, soft):
 
 
 _CELLS_KERNEL = None  # `_cells_loop` compiled; False: no numba, or WOLFNAV_NUMBA=0
+# Loading the kernel (importing numba, reading its cache) costs a process about 0.4 to 0.5 s of CPU,
+# as much as 6 to 12 plans save by it. So a process costs paths in numpy until the numpy lookups
+# have taken that long, then loads the kernel (the rent-or-buy rule: never more than twice the
+# better choice). Both give the same bits (`_cells_loop`), so when the switch comes changes no result.
+KERNEL_AFTER_S = 0.4
+_NUMPY_SPENT_S = [0.0]  # this process's time in the numpy lookups so far
+
+
+def _kernel_worth_it():
+    """The compiled kernel once it is loaded, or once the numpy lookups have cost KERNEL_AFTER_S;
+    else None (numpy)."""
+    if _CELLS_KERNEL is None and _NUMPY_SPENT_S[0] < KERNEL_AFTER_S:
+        return None
+    return _cells_kernel()
 
 
 def _cells_kernel():
@@ -409,8 +429,9 @@ def compile_kernel(fn):
 
 
 def warm_up() -> str:
-    """Load (or compile) the path-cost kernel now rather than in the first plan. Returns "cache"
-    (loaded from numba's cache), "compiled" (no cache yet, or a stale one) or "numpy" (no numba)."""
+    """Load (or compile) the path-cost kernel now rather than when the numpy lookups have cost
+    KERNEL_AFTER_S (for a process that will plan a great deal: a bench). Returns "cache" (loaded
+    from numba's cache), "compiled" (no cache yet, or a stale one) or "numpy" (no numba)."""
     kernel = _cells_kernel()
     if not kernel:
         return "numpy"

@@ -128,14 +128,18 @@ def result_json(result: PlanResult, raw: bool = False, load_ms: float | None = N
     return doc
 
 
-def load_planner() -> float:
-    """The process's one-time load (the numba kernels of path cost and guide, from numba's cache or
-    compiled), in ms: paid here so that `time_ms` is the planning time alone."""
+def load_planner(planner: str) -> float:
+    """The process's one-time load for `planner`, in ms, paid here so that `time_ms` is the planning
+    time alone. The guided planners search with the guide's A*, which is numba's or very slow, so
+    their kernels load now (from numba's cache, or compiled). The others cost paths in numpy until
+    that has taken as long as loading the kernel would (pathcost.KERNEL_AFTER_S): a plan or a
+    handful of replans never pay numba's 0.4 s."""
     from wolfnav.planner import guide, pathcost
 
     t0 = time.perf_counter()
-    pathcost.warm_up()
-    guide.warm_up()
+    if planner in GUIDED:
+        guide.warm_up()
+        pathcost.warm_up()  # numba is in now: the path-cost kernel costs little more
     return (time.perf_counter() - t0) * 1e3
 
 
@@ -146,7 +150,7 @@ def main(args: argparse.Namespace) -> int:
     config = search_config(args, path)  # bad options and files fail before the kernels load
     name, grid, start, goal, radius = _problem(args, path)
     config = replace(config, robot_radius_m=radius)
-    load_ms = load_planner()
+    load_ms = load_planner(args.planner)
     from wolfnav.planner.core import create_plan
 
     result = create_plan(grid, start, goal, args.planner, args.seed, config)

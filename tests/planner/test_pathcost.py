@@ -37,7 +37,7 @@ def s1():
 def both(field, start, goal, P, **kw):
     """measure() by the kernel and by numpy, each an outcome: the four arrays or the exception type."""
     out = []
-    for jit in (None, False):
+    for jit in (True, False):
         cost = PathCost(field, start, goal, 0.3, jit=jit, **kw)
         try:
             out.append(cost.measure(P))
@@ -161,6 +161,38 @@ def test_a_fresh_process_loads_the_kernel_from_the_cache(kernel):
     assert out.stdout.strip() == "cache"
 
 
+def _fresh(code: str) -> str:
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    out = subprocess.run([sys.executable, "-c", code], cwd=ROOT, env=env, capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0, out.stderr
+    return out.stdout.strip()
+
+
+PLAN_PAPER_S1 = """
+import sys
+from wolfnav.mapserver.raster import rasterize
+from wolfnav.planner import pathcost
+from wolfnav.planner.core import PlannerConfig, create_plan
+from wolfnav.world.scenario import load_scenario
+sc = load_scenario("paper-s1")
+grid = rasterize(sc, 0.05)
+pathcost.KERNEL_AFTER_S = {after}
+plan = create_plan(grid, sc.robot.start, sc.robot.goal, "gsgwo", 0, PlannerConfig())
+print(repr(plan.waypoints.tolist()), "numba" in sys.modules)
+"""
+
+
+def test_one_plan_costs_paths_in_numpy_and_a_long_job_switches_to_the_kernel_with_the_same_result(kernel):
+    """A process whose numpy lookups have cost less than KERNEL_AFTER_S never imports numba (its load
+    would cost more than the plans gain); one whose lookups reach it switches, to the same plan. (The
+    budget is set apart from the default 0.4 s here: the time one plan takes depends on the load.)"""
+    once = _fresh(PLAN_PAPER_S1.format(after=1e9))
+    switched = _fresh(PLAN_PAPER_S1.format(after=0.0))
+    assert once.endswith("False"), once
+    assert switched.endswith("True"), switched
+    assert once.rsplit(" ", 1)[0] == switched.rsplit(" ", 1)[0]
+
+
 def test_soft_costs_kernel_equal_numpy(s1):
     """With a per-cell soft cost (wolfnav.costmap), kernel and numpy pay the same soft integral."""
     from wolfnav.costmap import for_robot
@@ -169,7 +201,7 @@ def test_soft_costs_kernel_equal_numpy(s1):
     soft = for_robot(0.2).path_cost_per_m(field.clearance_m)
     P = random_paths(np.random.default_rng(12), start, goal, 6, 5, *box(field), 2.0)
     a = PathCost(field, start, goal, 0.2, soft=soft, jit=False).measure_all(P)
-    b = PathCost(field, start, goal, 0.2, soft=soft).measure_all(P)
+    b = PathCost(field, start, goal, 0.2, soft=soft, jit=True).measure_all(P)
     for x, y in zip(a, b):
         np.testing.assert_allclose(x, y, rtol=1e-12)
     assert (a[4] > 0).all()
