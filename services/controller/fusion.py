@@ -14,7 +14,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy.spatial import cKDTree
 
 from wolfnav.world.geometry import segment_point_distance
 
@@ -31,20 +30,58 @@ def resample(path: np.ndarray, step_m: float) -> np.ndarray:
     return np.concatenate(pieces)
 
 
+# Above this many segments (a Nav2 planner's path, a pose every few cm) the Q x segments work of
+# resampled_distance outgrows a KD-tree over the samples; scipy.spatial is imported for those only.
+KD_TREE_ABOVE = 32
+
+
+def resampled_distance(path: np.ndarray, step_m: float, query: np.ndarray) -> np.ndarray:
+    """Least distance (Q,) from each query point (Q, 2) to the points of resample(path, step_m), to
+    the bit, without building them: along one segment the samples are evenly spaced and the distance
+    to them is convex in their index, so the nearest sample of a segment is one of the two that
+    bracket the query's projection on it. Each sample is computed as `resample` computes it. Q x
+    segments work. A KD-tree over the samples answers the same, but its import (scipy.spatial) cost
+    a controller 0.45 s of CPU at every start, for the few segments a wolfnav plan has."""
+    q = np.asarray(query, dtype=float).reshape(-1, 2)
+    dx, dy = q[:, 0] - path[0, 0], q[:, 1] - path[0, 1]
+    best = np.sqrt(dx * dx + dy * dy)  # the first sample
+    if path.shape[0] < 2 or q.shape[0] == 0:
+        return best
+    seg = np.diff(path, axis=0)
+    length = np.hypot(seg[:, 0], seg[:, 1])
+    n = np.maximum(np.ceil(length / step_m), 1).astype(int)  # samples 1..n of a segment (0 is the one before)
+    px, py, ex, ey = path[:-1, 0], path[:-1, 1], seg[:, 0], seg[:, 1]
+    qx, qy = q[:, 0, None], q[:, 1, None]  # (Q, 1) against (K,) segments
+    t = ((qx - px) * ex + (qy - py) * ey) / np.maximum(length * length, 1e-300) * n  # projection, in samples
+    lo = np.clip(np.floor(t), 1, n)
+    for i in (lo, np.minimum(lo + 1, n)):
+        frac = i / n
+        dx = qx - (px + ex * frac)
+        dy = qy - (py + ey * frac)
+        np.minimum(best, np.sqrt(dx * dx + dy * dy).min(axis=1), out=best)
+    return best
+
+
 class GlobalPath:
-    """A global path start→goal: its key nodes and a KD-tree over its dense resampling."""
+    """A global path start→goal: its key nodes and its dense resampling."""
 
     def __init__(self, waypoints, resample_m: float):
         self.nodes = np.asarray(waypoints, dtype=float).reshape(-1, 2)
+        self.resample_m = resample_m
         self.dense = resample(self.nodes, resample_m)
-        self.tree = cKDTree(self.dense)
+        self.tree = None
+        if self.nodes.shape[0] - 1 > KD_TREE_ABOVE:
+            from scipy.spatial import cKDTree  # once per process, on the first dense path (~0.45 s)
+
+            self.tree = cKDTree(self.dense)
         seg = np.hypot(*np.diff(self.nodes, axis=0).T) if self.nodes.shape[0] > 1 else np.zeros(0)
         self.remaining_after = np.concatenate((np.cumsum(seg[::-1])[::-1], [0.0]))  # from node i to goal
 
     def distance(self, xy: np.ndarray) -> np.ndarray:
         """Least distance from each point (..., 2) to the path's dense nodes: (30)-(32)."""
-        d, _ = self.tree.query(xy.reshape(-1, 2))
-        return d.reshape(xy.shape[:-1])
+        if self.tree is not None:
+            return self.tree.query(xy.reshape(-1, 2))[0].reshape(xy.shape[:-1])
+        return resampled_distance(self.nodes, self.resample_m, xy).reshape(xy.shape[:-1])
 
     def same(self, waypoints) -> bool:
         other = np.asarray(waypoints, dtype=float).reshape(-1, 2)

@@ -187,6 +187,26 @@ def test_resampled_path_distance():
     assert gp.distance(np.array([[0.5, 0.3], [1.2, 0.5]])) == pytest.approx([0.3, 0.2])
 
 
+@pytest.mark.parametrize("segments", [1, 2, 6, 30, 33, 300])
+def test_path_distance_is_the_nearest_resampled_point_to_the_bit(segments):
+    """Mis (30)-(32) reads the distance to the densely resampled path. Computed per segment (a
+    wolfnav plan's few) or by a KD-tree (a dense path of many poses), it is that of a brute-force
+    search over every resampled point, bit for bit, zero-length segments and points on samples too."""
+    rng = np.random.default_rng(segments)
+    for spread in (0.02, 0.3, 3.0):
+        nodes = np.cumsum(rng.normal(0.0, spread, (segments + 1, 2)), axis=0)
+        if segments > 2:
+            nodes[2] = nodes[1]
+        gp = GlobalPath(nodes, 0.05)
+        q = nodes[segments // 2] + rng.uniform(-3.0, 3.0, (200, 2))
+        q[:5] = gp.dense[rng.integers(0, len(gp.dense), 5)]
+        dx = q[:, None, 0] - gp.dense[None, :, 0]
+        dy = q[:, None, 1] - gp.dense[None, :, 1]
+        brute = np.sqrt(dx * dx + dy * dy).min(axis=1)
+        assert np.array_equal(gp.distance(q), brute)
+        assert (gp.tree is not None) == (segments > 32)
+
+
 def test_no_admissible_brake_holds_its_rate_and_arc_when_odometry_lags():
     # Chaos run 41: rebuilt each tick from odometry that lagged the last command, the brake fell
     # 0.036 m/s per tick instead of vb·Δt = 0.04 and its curvature decayed (the robot straightened
