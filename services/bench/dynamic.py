@@ -17,6 +17,8 @@ Methods, each one lockstep `wolfnav run` (`--rate 0`) per count and seed:
   improvement is shown side by side with the paper's version for both controllers;
 - `fusion-safe` (not in the default set): the fusion with `--braking-admissibility` (controller
   README, "Braking admissibility");
+- `fusion-no-turn-back` (not in the default set): the fusion whose braking check does not run the
+  movers back the way they came (`--no-turn-back`; the default before 2026-12-17);
 - `fusion-guided` (not in the default set): gsgwo-guided + idwa, the complete planner (a guide
   search round GSGWO: planner README), on the same worlds.
 
@@ -55,6 +57,7 @@ METHODS = {  # name -> (controller, extra run flags)
     "fusion-paper": ("idwa", ("--no-predict-motion",)),
     "dwa-predict": ("dwa", ("--predict-motion",)),
     "fusion-safe": ("idwa", ("--braking-admissibility",)),
+    "fusion-no-turn-back": ("idwa", ("--no-turn-back",)),
     "fusion-guided": ("idwa", ("--planner", "gsgwo-guided")),  # the run's last --planner wins
 }
 DEFAULT_METHODS = ("dwa", "fusion", "fusion-no-adaptive-speed", "fusion-no-path-offset", "fusion-paper", "dwa-predict")
@@ -64,7 +67,8 @@ COLUMNS = ["method", "count", "scenario", "runs", "errors", "success", "collided
            "min_clear_m", "mean_clear_m"]
 COLORS = {"dwa": "tab:blue", "fusion": "tab:red", "fusion-no-adaptive-speed": "tab:green",
           "fusion-no-path-offset": "tab:purple", "fusion-paper": "tab:orange", "dwa-predict": "tab:cyan",
-          "fusion-safe": "tab:brown", "fusion-guided": "tab:olive"}
+          "fusion-safe": "tab:brown", "fusion-guided": "tab:olive",
+          "fusion-no-turn-back": "tab:pink"}
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:

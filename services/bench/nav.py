@@ -16,6 +16,7 @@ Methods, each a lockstep `wolfnav run` (`--rate 0`, deterministic):
     dwa                      plain DWA (Sec. 4) heading for the goal
     gsgwo+idwa-safe          ours with --braking-admissibility (asked for by name only)
     gsgwo-guided+idwa        ours on the costmap-guided planner (asked for by name only)
+    gsgwo+idwa-no-turn-back  ours with --no-turn-back, the braking check before 2026-12-17 (by name only)
 
 `--jobs` runs go at once (default: the machine's cores), each in a worker process that runs
 `wolfnav run` (its own launcher, router and services) and judges the recording it wrote
@@ -55,6 +56,7 @@ METHODS = {  # name -> (planner, controller, extra run flags)
     "dwa": ("gsgwo", "dwa", ()),
     "gsgwo+idwa-safe": ("gsgwo", "idwa", ("--braking-admissibility",)),  # opt-in: not in the default set
     "gsgwo-guided+idwa": ("gsgwo-guided", "idwa", ()),  # opt-in: not in the default set
+    "gsgwo+idwa-no-turn-back": ("gsgwo", "idwa", ("--no-turn-back",)),  # opt-in: the default before 2026-12-17
 }
 DEFAULT_METHODS = ("gsgwo+idwa", "gsgwo-paper+idwa-paper", "dwa")
 BARN_METHODS = ("gsgwo+idwa",)

@@ -16,6 +16,9 @@ from wolfnav.world.robot import RobotLimits
 
 # Fields a parameters file's `controller` section leaves out: the `robot` section fills them.
 PARAMS_SKIP = ("limits", "robot_radius_m", "goal_tolerance_m")
+# the on/off fields: each must be a bool (a number there is a mistake, not a weight)
+SWITCHES = ("adaptive_speed", "path_offset", "stop_hypothesis", "turn_back_hypothesis", "evade_escape",
+            "brake_steering", "braking_admissibility")
 
 
 @dataclass(frozen=True)
@@ -82,6 +85,7 @@ class ControllerConfig:
     prediction_growth_mps: float = param(0.1, "a predicted disc's radius grows this much per second ahead")
     stop_hypothesis: bool = param(True, "the braking check also holds every moving track still where it is now ...")
     stop_hypothesis_above_mps: float = param(0.8, "... while the robot is faster than this")
+    turn_back_hypothesis: bool = param(True, "the braking check also runs every moving track back the way it came (a patrol turning)")
     evade_escape: bool = param(True, "evading (every braking path run into): a pair's way out accelerated on its arc counts too")
     pass_margin_m: float = param(0.3, "every braking path run into: go on through if held on it keeps this much further off")
     tracking: TrackerConfig = param(TrackerConfig(), "the lidar tracker of moving obstacles (ours, tracking.py)")
@@ -100,8 +104,7 @@ class ControllerConfig:
     def __post_init__(self):
         for f in fields(self):
             value = getattr(self, f.name)
-            if f.name in ("limits", "adaptive_speed", "path_offset", "predict_motion", "tracking", "stop_hypothesis",
-                          "braking_admissibility", "brake_steering", "evade_escape"):
+            if f.name in ("limits", "predict_motion", "tracking") + SWITCHES:
                 continue
             if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
                 raise InputError(f"must be a finite number, got {value!r}", field=f.name)
@@ -109,7 +112,7 @@ class ControllerConfig:
                 raise InputError(f"must not be negative, got {value}", field=f.name)
         if self.predict_motion is not None and not isinstance(self.predict_motion, bool):
             raise InputError("must be true, false or None (the controller's default)", field="predict_motion")
-        for name in ("stop_hypothesis", "braking_admissibility"):
+        for name in SWITCHES:
             if not isinstance(getattr(self, name), bool):
                 raise InputError("must be true or false", field=name)
         if not isinstance(self.tracking, TrackerConfig):

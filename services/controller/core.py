@@ -238,6 +238,8 @@ class Controller:
             # was then held there until the timeout.
             held = cfg.stop_hypothesis and v0 > cfg.stop_hypothesis_above_mps
             hypotheses = moving + [tracking.stopped(m) for m in moving] if held else moving
+            if cfg.turn_back_hypothesis:
+                hypotheses = hypotheses + [tracking.turned_back(m) for m in moving]
             braked_xy, braked_tau = window.braking_path(local, v, dt, lim.max_decel_mps2, cfg.stop_wait_s)
             bc = tracking.predicted_clearance(braked_xy, braked_tau, hypotheses, inp.pose, refine_m,
                                               cfg.prediction_growth_mps)  # only contacts matter here

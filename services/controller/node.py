@@ -84,6 +84,8 @@ def make_config(args: argparse.Namespace) -> ControllerConfig:
         cfg = replace(cfg, path_offset=False)
     if getattr(args, "predict_motion", None) is not None:
         cfg = replace(cfg, predict_motion=args.predict_motion)
+    if not getattr(args, "turn_back", True):
+        cfg = replace(cfg, turn_back_hypothesis=False)
     if getattr(args, "braking_admissibility", False):
         cfg = replace(cfg, braking_admissibility=True)
     for flag, name, value in (("--robot-radius", "robot_radius_m", args.robot_radius),

@@ -483,6 +483,12 @@ def stopped(m: MovingObstacle) -> MovingObstacle:
     return MovingObstacle(m.center, m.radius_m, (0.0, 0.0), m.track_id, m.speed_sigma_mps)
 
 
+def turned_back(m: MovingObstacle) -> MovingObstacle:
+    """The same track going back the way it came at its speed: the hypothesis that it turns round
+    now (a patrol at its waypoint), which constant velocity never foresees."""
+    return MovingObstacle(m.center, m.radius_m, (-m.velocity[0], -m.velocity[1]), m.track_id, m.speed_sigma_mps)
+
+
 def in_robot_frame(m: MovingObstacle, pose) -> tuple[float, float, float, float]:
     """The track's center and velocity (cx, cy, vx, vy) in the frame of the pose (x, y, θ), where the
     rollouts are."""

@@ -15,6 +15,9 @@ def add_variant_arguments(p: argparse.ArgumentParser) -> None:
                    help="no moving-obstacle prediction (the paper's IDWA; the default for dwa)")
     g.add_argument("--predict-motion", dest="predict_motion", action="store_true",
                    help="predict lidar-tracked moving obstacles (ours; the default for idwa)")
+    p.add_argument("--no-turn-back", dest="turn_back", action="store_false", default=True,
+                   help="ours: the braking check no longer runs each mover back the way it came (a patrol "
+                        "turning round), only on at its velocity (and held still, when fast)")
     p.add_argument("--braking-admissibility", action="store_true",
                    help="ours, an addition: a pair only if the robot can halt at its braking limit before every "
                         "static point and outside every tracked mover's swept area; else brake (never go on through)")
@@ -29,6 +32,8 @@ def variant_flags(args: argparse.Namespace) -> list[str]:
         flags.append("--no-path-offset")
     if args.predict_motion is not None:
         flags.append("--predict-motion" if args.predict_motion else "--no-predict-motion")
+    if not getattr(args, "turn_back", True):
+        flags.append("--no-turn-back")
     if getattr(args, "braking_admissibility", False):
         flags.append("--braking-admissibility")
     return flags

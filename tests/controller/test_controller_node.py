@@ -159,6 +159,18 @@ def test_predict_motion_flags_reach_the_config():
     assert cnode.make_config(p.parse_args(["--predict-motion"])).predict_motion is True
 
 
+def test_turn_back_flag_reaches_the_config_and_run_passes_it_on():
+    import argparse
+    from wolfnav.controller import node as cnode
+    from wolfnav.controller.variants import variant_flags
+    p = argparse.ArgumentParser()
+    cnode.add_arguments(p)
+    assert cnode.make_config(p.parse_args([])).turn_back_hypothesis is True
+    off = p.parse_args(["--no-turn-back"])
+    assert cnode.make_config(off).turn_back_hypothesis is False
+    assert variant_flags(off) == ["--no-turn-back"] and variant_flags(p.parse_args([])) == []
+
+
 def test_a_plan_with_a_waypoint_1e9_m_away_is_dropped_and_the_controller_answers_on(router, bus):
     """Issue 18 item 2: resampling that path at 5 cm wanted 211 GiB (MemoryError, the controller
     died); at 1e6 m it stalled 25 s. It is an input error now, dropped before any handler."""

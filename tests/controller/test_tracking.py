@@ -118,7 +118,9 @@ def test_braking_check_also_holds_a_track_still_where_it_is(hold):
     # may stop or turn back (a patrol's waypoint), and the robot needs 1.35 m to brake. With the stop
     # hypothesis full speed straight on is not admissible.
     world = World(walls=ROOM, movers=[(1.7, -0.45, 0.3, 1.0, 0.3)])
-    ctrl = make_controller("idwa", ControllerConfig(stop_hypothesis=hold, pass_margin_m=100.0))  # never pass
+    # never pass; the turn-back hypothesis (next test) off, so that the stop hypothesis is tested alone
+    ctrl = make_controller("idwa", ControllerConfig(stop_hypothesis=hold, pass_margin_m=100.0,
+                                                    turn_back_hypothesis=False))
     path = [(0.0, 0.0), (11.0, 0.0)]
     for k in range(15):
         t = 0.1 * k
@@ -131,6 +133,28 @@ def test_braking_check_also_holds_a_track_still_where_it_is(hold):
     assert not c.admissible[fast].any() if hold else c.admissible[fast].all()
     with pytest.raises(InputError):
         ControllerConfig(stop_hypothesis=1)
+
+
+@pytest.mark.parametrize("turn", [True, False])
+def test_braking_check_also_runs_a_track_back_the_way_it_came(turn):
+    # The robot at 1 m/s along y = 0; a disc just crossed its line 1.6 m ahead and moves off at
+    # 0.4 m/s. Going on at its velocity it never comes back, and held still it is out of reach, but a
+    # patrol turns round at its waypoint: full speed straight on halts (1.35 m) where the disc would be
+    # if it came back now (paper-dyn-2 seed 5: halted so in a patrol's lane, the robot was run into).
+    world = World(walls=ROOM, movers=[(3.0, -0.5, 0.3, 0.0, -0.4)])
+    ctrl = make_controller("idwa", ControllerConfig(turn_back_hypothesis=turn, pass_margin_m=100.0,
+                                                    evade_escape=False))
+    path = [(0.0, 0.0), (11.0, 0.0)]
+    for k in range(15):
+        t = 0.1 * k
+        out = ctrl.step(tracking_input(world, (1.0 * t, 0.0, 0.0), t, path))
+    assert out.moving and out.moving[0].velocity[1] == pytest.approx(-0.4, abs=0.05)
+    c = out.candidates
+    fast = (c.v >= 1.0) & (np.abs(c.w) < 1e-9)
+    assert fast.any()
+    assert not c.admissible[fast].any() if turn else c.admissible[fast].all()
+    with pytest.raises(InputError):
+        ControllerConfig(turn_back_hypothesis="yes")
 
 
 @pytest.mark.parametrize("margin", [0.3, 100.0])
