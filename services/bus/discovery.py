@@ -77,13 +77,15 @@ class Discovery:
         self.announce(rg.PUBLISHER, key, typename, latched)
         return pub
 
-    def declare_subscriber(self, key: str, typename: str | None, on_sample, history: bool):
+    def declare_subscriber(self, key: str, typename: str | None, on_sample, history: bool, announce: bool = True):
+        """announce=False: a second subscriber for a key already announced (Node.refetch)."""
         full = self.subscription_key(key, typename)
         if history:
             sub = zext.declare_advanced_subscriber(self.session, full, on_sample, **self._history_options(typename))
         else:
             sub = self.session.declare_subscriber(full, on_sample)
-        self.announce(rg.SUBSCRIBER, key, typename, history)
+        if announce:
+            self.announce(rg.SUBSCRIBER, key, typename, history)
         return sub
 
     def _cache_options(self, typename: str | None) -> dict:

@@ -136,6 +136,7 @@ class Node:
         self._warn = _RateLimitedLog()
         self._events: "queue.Queue[Event]" = queue.Queue(maxsize=queue_size)
         self._entities: list[Any] = []
+        self._subscribers: dict[str, tuple[Any, Callable]] = {}  # key -> (subscriber, its callback): refetch
         self.session = zenoh.open(self.options.zenoh_config_object(default_mode))
         # How ROS 2 sees this service (--ros-discovery): its keys, tokens and attachments.
         self.graph = for_mode(self.options.ros_discovery, self.session, service, self.namespace,
@@ -231,7 +232,25 @@ class Node:
                 self.handler_errors[key] += 1
                 self._warn(key + "#cb", f"{self.service}: callback for {key!r} raised:\n" + _tb())
 
-        self._entities.append(self.graph.declare_subscriber(key, typename, on_sample, t.latched))
+        sub = self.graph.declare_subscriber(key, typename, on_sample, t.latched)
+        self._entities.append(sub)
+        self._subscribers[key] = (sub, on_sample)
+
+    def refetch(self, key: str) -> None:
+        """Ask a latched key's publishers for their cached sample again: a fresh late-joiner
+        subscriber in place of the first (subscribe(key) must have come first).
+
+        A late joiner's first history query can go out before its session has learnt of the
+        publisher's cache (zenoh routes a query by the queryables it knows), and then the sample
+        published once (the map) never comes; a service that waits on such a key calls this
+        with a back-off. The new subscriber is declared before the old one goes, so nothing is
+        lost; a sample may come twice (handlers keep the latched keys' signatures)."""
+        old, on_sample = self._subscribers[key]
+        t = topics.TOPICS[key]
+        new = self.graph.declare_subscriber(key, self.key_type(key), on_sample, t.latched, announce=False)
+        self._entities[self._entities.index(old)] = new
+        self._subscribers[key] = (new, on_sample)
+        old.undeclare()
 
     def subscribe_raw(self, keyexpr: str, callback: Callable[[str, bytes, int], None], history: bool = True) -> None:
         """Raw payloads of every key matching `keyexpr` (below the namespace): callback(key, bytes, recv_ns).

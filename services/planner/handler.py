@@ -131,6 +131,11 @@ class PlannerHandler:
               "controller/status": self.on_controller_status}.get(key)
         return on(msg) if on is not None else []
 
+    @property
+    def waiting_for_map(self) -> bool:
+        """A goal is in and no map: the map's one latched sample has not arrived (the node asks again)."""
+        return self.goal is not None and self.grid is None
+
     def on_map(self, msg) -> Outgoing:
         data, res, origin = m.grid_arrays(msg)
         sig = (m.to_ns(msg.header.stamp), data.shape, res, origin, data.tobytes())

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import argparse
 import logging
+import time
 from dataclasses import replace
 
 from wolfnav import topics
@@ -21,6 +22,7 @@ from wolfnav.world.scenario import robot_description
 from wolfnav.planner.handler import PlannerHandler
 
 SERVICE = "planner"
+log = logging.getLogger("wolfnav.planner")
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
@@ -53,9 +55,36 @@ def make_handler(args: argparse.Namespace) -> PlannerHandler:
     if args.lockstep and config.budget_ms > 0:
         # a wall-clock cap would make the plan depend on the machine's load: lockstep runs stay
         # deterministic, the evaluation budget (max_evaluations) still applies
-        logging.getLogger("wolfnav.planner").info("lockstep: budget_ms %g ignored", config.budget_ms)
+        log.info("lockstep: budget_ms %g ignored", config.budget_ms)
         config = replace(config, budget_ms=0.0)
     return PlannerHandler(SwarmPlanner(args.planner, config), seed=args.seed, name=SERVICE, lockstep=args.lockstep)
+
+
+# Waiting for the map with a goal in: ask the map's publishers again after these many seconds,
+# doubling up to the last (a bounded wait per try, and never a stall on one lost history query)
+MAP_REFETCH_S = (1.0, 2.0, 4.0, 8.0)
+
+
+class Refetch:
+    """When to ask again for a latched sample that has not come: after MAP_REFETCH_S[i] seconds of
+    waiting, i counting the tries, the last interval repeating; reset once it is no longer awaited."""
+
+    def __init__(self, intervals_s=MAP_REFETCH_S):
+        self.intervals_s = intervals_s
+        self.tries = 0
+        self.next_s: float | None = None
+
+    def due(self, waiting: bool, now_s: float) -> bool:
+        if not waiting:
+            self.tries, self.next_s = 0, None
+            return False
+        if self.next_s is None:
+            self.next_s = now_s + self.intervals_s[0]
+        if now_s < self.next_s:
+            return False
+        self.tries += 1
+        self.next_s = now_s + self.intervals_s[min(self.tries, len(self.intervals_s) - 1)]
+        return True
 
 
 def serve(node: Node, handler: PlannerHandler) -> int:
@@ -63,8 +92,12 @@ def serve(node: Node, handler: PlannerHandler) -> int:
     for key in topics.subscribes(SERVICE):
         node.subscribe(key)
     node.declare_alive()  # listening now: whoever waits on the token may publish map, odom, goal
+    refetch = Refetch()
     while not node.stop.is_set():
         event = node.next_event(timeout_s=0.5)
+        if refetch.due(handler.waiting_for_map, time.monotonic()):
+            log.warning("a goal and no map yet: asking the map's publishers for it again (try %d)", refetch.tries)
+            node.refetch("map")
         if event is None:
             continue
         with node.guard(event.key):

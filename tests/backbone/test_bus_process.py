@@ -173,6 +173,32 @@ def test_late_joiners_get_map_goal_and_plan_at_once(router, bus):
         assert codec.encode(topics.type_of(key), got[key]) == codec.encode(topics.type_of(key), sample_message(key, i))
 
 
+def test_refetch_asks_a_latched_keys_publisher_again_and_keeps_the_subscription_live(router, bus):
+    """The planner's way out of a lost history query (bench run paper-dyn-5 seed 3 sat at
+    `no_map` for 20 s): a fresh late-joiner subscriber gets the cached sample again, and later
+    samples still arrive, once each."""
+    from wolfnav.planner.node import Refetch
+    mapper = bus("mapserver")
+    pub = mapper.publisher("map")
+    pub.put(sample_message("map", 1))
+    late = bus("planner")
+    late.subscribe("map")
+    first = late.next_event(timeout_s=10)
+    assert first is not None and first.key == "map"
+    late.refetch("map")
+    again = late.next_event(timeout_s=10)
+    assert again is not None and again.key == "map"
+    assert codec.encode(topics.type_of("map"), again.msg) == codec.encode(topics.type_of("map"), first.msg)
+    pub.put(sample_message("map", 2))
+    live = late.next_event(timeout_s=10)
+    assert live is not None
+    assert codec.encode(topics.type_of("map"), live.msg) == codec.encode(topics.type_of("map"), sample_message("map", 2))
+    assert late.next_event(timeout_s=1.0) is None, "a later sample came twice: the old subscriber is still there"
+    r = Refetch((1.0, 2.0))
+    assert [r.due(True, t) for t in (0.0, 0.9, 1.0, 2.9, 3.0, 4.9, 5.0)] == [False, False, True, False, True, False, True]
+    assert not r.due(False, 6.0) and not r.due(True, 6.5) and not r.due(True, 7.4) and r.due(True, 7.5)  # reset once it came
+
+
 def test_payloads_that_decode_but_fail_the_semantic_checks_are_dropped_and_counted(router, bus):
     """Issue 18: well-formed CDR whose content is wrong never reaches a service's logic; it is
     counted per key with the undecodable ones (wolfnav.schemas.validate)."""
