@@ -146,7 +146,11 @@ def measure(quick: bool = False) -> list[dict]:
         ok, length = m.judge(pts) if len(pts) else (False, math.nan)
         return dt, ok, length / m.shortest_m
 
-    plan_wolfnav(ms[0], 0)  # the path-cost kernel's load is paid once per process, not per plan
+    # the path-cost kernel's load is paid once per process, not per plan, as a planner that plans
+    # a great deal pays it (left to itself a process costs its first 0.4 s of paths in numpy)
+    from wolfnav.planner import pathcost
+    pathcost.warm_up()
+    plan_wolfnav(ms[0], 0)
     base = [timed(lambda: plan_wolfnav(m, s), m) for m in ms for s in seeds]
     base_ms = 1e3 * float(np.mean([t for t, _, _ in base]))
     rows.append(_row("wolfnav gsgwo W5 N20 K100", base, ms, None))
