@@ -20,6 +20,7 @@ class Boom:
     lockstep = False
     waiting_plan = None
     awaiting_replan = None
+    waiting_for_map = False  # the planner's loop asks for the map again while this holds
 
     def __init__(self):
         self.seen: list[float] = []
