@@ -67,9 +67,12 @@ def test_odoms_before_the_map_do_not_repeat_no_map_and_the_map_then_plans():
     """planner/status said no_map once; odoms while the map is missing add nothing (they came
     at 10 Hz, each with another no_map on a latched key), and the map then plans at once."""
     h = handler()
+    assert not h.waiting_for_map  # no goal yet: nothing to ask the map's publishers for
     assert by_key(h.handle("goal_pose", goal_msg()))["planner/status"].status == "no_map"
     assert all(h.handle("odom", odom_msg(0.1 * k, START)) == [] for k in range(5))
+    assert h.waiting_for_map  # the node's loop asks for the map again (node.Refetch)
     assert "plan" in by_key(h.handle("map", map_msg()))
+    assert not h.waiting_for_map
 
 
 def test_map_goal_pose_give_a_feasible_plan_from_the_pose_stamped_with_it():
