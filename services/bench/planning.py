@@ -41,6 +41,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--planners", help="comma-separated (default " + ",".join(PLANNER_ORDER) + "; over many worlds "
                    "gsgwo-guided,gsgwo)")
     p.add_argument("--jobs", type=int, default=os.cpu_count() or 1, help="over many worlds: worlds at once (default: the cores)")
+    p.add_argument("--hand-over", action="store_true",
+                   help="over many worlds: gsgwo, gwo and pso hand what they find no room for to gsgwo-guided, "
+                        "as the planner service does by default (default: each planner as itself)")
     p.add_argument("--out", default="logs/bench", help="folder for JSON and PNG (default logs/bench)")
     p.add_argument("--no-plot", action="store_true", help="skip the PNG")
 
@@ -116,7 +119,8 @@ def main(args: argparse.Namespace) -> int:
         raise InputError(f"must be >= 1, got {args.runs}", field="--runs")
     scenario = load_scenario(args.scenario)
     grid = rasterize(scenario, args.resolution)
-    config = PlannerConfig(robot_radius_m=scenario.robot.radius_m)
+    # each planner as itself: no hand-over to gsgwo-guided (the paper's comparison, Table 5)
+    config = PlannerConfig(robot_radius_m=scenario.robot.radius_m, fallback=False)
     shortest = scenario_shortest_path(scenario, config.inflation_m)
     results = run_planners(scenario, grid, planners, args.runs, config)
     rows = []

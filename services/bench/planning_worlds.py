@@ -12,7 +12,9 @@ disc clear of the exact static obstacles and the walls (`pathcheck.segments_clea
 length is compared with the world's recorded shortest path (`[meta] shortest_path_m`, a grid path
 pulled taut: an upper bound on the exact shortest, so a ratio may fall just below 1).
 
-Two times per plan, as the planner service pays them: `first_ms`, the first plan on a new map
+`--hand-over` plans gsgwo, gwo and pso as the planner service does by default: what they find no
+room for goes to gsgwo-guided (`handed_over` counts those plans); without it each planner answers
+for itself. Two times per plan, as the planner service pays them: `first_ms`, the first plan on a new map
 (the clearance field, the costmap and the guide's tables are built then, once per map), and
 `plan_ms`, a plan on a map already prepared (the next replan), measured with seed + 1000 on the
 same map. Tables: one row per kind × planner; the JSON keeps every plan (points, times, verdict).
@@ -32,7 +34,7 @@ from wolfnav.bench.report import Progress, percentiles, print_table, write_json
 from wolfnav.errors import InputError
 
 DEFAULT_PLANNERS = ("gsgwo-guided", "gsgwo")
-COLUMNS = ["kind", "planner", "plans", "feasible", "unreachable", "infeasible", "mean_ratio", "worst_ratio",
+COLUMNS = ["kind", "planner", "plans", "feasible", "unreachable", "infeasible", "handed_over", "mean_ratio", "worst_ratio",
            "plan_ms_median", "plan_ms_p99", "first_ms_p99", "cells"]
 
 
@@ -50,7 +52,9 @@ def plan_world(task: dict) -> list[dict]:
     sc = load_scenario(task["world"])
     static = [o for o in sc.obstacles if not o.moving]
     r = sc.robot.radius_m
-    config = core.PlannerConfig(robot_radius_m=r)
+    # each planner as itself, unless --hand-over: the default's hand-over makes gsgwo's column the
+    # guided one's wherever gsgwo finds no room
+    config = core.PlannerConfig(robot_radius_m=r, fallback=task.get("hand_over", False))
     pathcost.warm_up()  # the kernel's load is once per process, not per plan (reported by `plan --json`)
     rows = []
     for planner in task["planners"]:
@@ -65,6 +69,7 @@ def plan_world(task: dict) -> list[dict]:
             rows.append({
                 "world": task["world"], "name": sc.name, "kind": task["kind"], "planner": planner, "seed": seed,
                 "planner_feasible": bool(first.feasible), "reason": first.reason, "feasible": clear,
+                "handed_over": first.handed_over,
                 "length_m": length, "shortest_m": shortest,
                 "ratio": length / shortest if clear and math.isfinite(shortest) and shortest > 0 else None,
                 "first_ms": first.time_ms, "plan_ms": again.time_ms, "cells": grid.width * grid.height,
@@ -81,6 +86,7 @@ def summarise(rows: list[dict]) -> dict:
         "plans": n,
         "feasible": sum(r["feasible"] for r in rows) / n if n else None,
         "unreachable": sum(r["reason"] == "unreachable" for r in rows),
+        "handed_over": sum(bool(r.get("handed_over")) for r in rows),
         # the planner said feasible and the bench's exact check did not agree, or it gave no plan for
         # a world that has a path (every world here has one)
         "infeasible": sum(not r["feasible"] for r in rows),
@@ -124,7 +130,8 @@ def main(args: argparse.Namespace) -> int:
     for f in world_files(args, folder):
         sc = load_scenario(str(f))  # every world loads before any plan starts
         tasks.append({"world": str(f), "kind": kind_of(sc.name), "shortest_m": shortest_of(f, sc),
-                      "planners": planners, "runs": runs, "resolution": args.resolution})
+                      "planners": planners, "runs": runs, "resolution": args.resolution,
+                      "hand_over": bool(getattr(args, "hand_over", False))})
     bar = Progress(len(tasks), "planning")
     rows: list[dict] = []
     t0 = time.perf_counter()
@@ -149,6 +156,7 @@ def main(args: argparse.Namespace) -> int:
         print(f"  {r['name']} {r['planner']} seed {r['seed']}: " + (
             f"planner said {r['reason']}" if not r["planner_feasible"] else "the plan is not clear of the exact obstacles"))
     path = write_json("planning-worlds", {"worlds": [t["world"] for t in tasks], "planners": planners, "runs": runs,
+                                          "hand_over": bool(getattr(args, "hand_over", False)),
                                           "resolution_m": args.resolution, "jobs": args.jobs, "wall_s": wall_s,
                                           "rows": table, "plans": rows}, args.out)
     print(f"written {path}")

@@ -77,6 +77,8 @@ class PlannerConfig:
     guided_iterations: int = param(30, "K of the guided planners: the pack starts on a feasible guide, and over 50 "
                                        "BARN and 50 doorway worlds K = 30 gave K = 100's lengths at half the time", min=1)
     guide_seed: float = param(0.5, "this fraction of the pack starts on the guide (jittered), the rest uniform")
+    fallback: bool = param(True, "gsgwo, gwo, pso: a request they find no room for (no path at r + margin, an "
+                                 "endpoint inside the margin) goes to gsgwo-guided, which decides (never gsgwo-paper)")
     # the optimizers' own constants: gsgwo's for gsgwo and gsgwo-guided (gsgwo-paper and gwo are the
     # paper's fixed references, Table 2), pso's for pso
     gsgwo: optimizers.GSGWOConfig = param(optimizers.IMPROVED_GSGWO, "GSGWO (8)-(20), Table 2 but Smax")
@@ -123,6 +125,8 @@ class PlanResult:
     evaluations: int = 0
     runs: int = 0  # optimizer runs (1 + restarts used)
     curve: np.ndarray = field(default_factory=lambda: np.empty(0))  # best cost per iteration, last run
+    load_ms: float = 0.0  # a kernel load this call paid, not in time_ms (a hand-over's first guided plan)
+    handed_over: str = ""  # "<planner>: <reason>" when that planner found no room and FALLBACK_PLANNER answered
 
     def path(self, raw: bool = False) -> np.ndarray:
         """The path to publish: post-processed by default, the optimizer's own with raw=True."""
@@ -244,7 +248,12 @@ def postprocess(P: np.ndarray, cost: PathCost, config: PlannerConfig, resolution
 
 def create_plan(grid: Grid | None, start, goal, planner: str = "gsgwo", seed: int = 0,
                 config: PlannerConfig = PlannerConfig()) -> PlanResult:
-    """One global plan from start to goal (world meters) on `grid` by the optimizer `planner`."""
+    """One global plan from start to goal (world meters) on `grid` by the optimizer `planner`.
+
+    With config.fallback, a plan the paper's way (r + margin as a wall, W fixed) that fails for
+    want of room (no_feasible_path, unreachable, an endpoint within the margin) is handed to
+    FALLBACK_PLANNER, whose guide decides reachability on the costmap: its plan (planner named
+    so in the result) or its verdict is the answer. gsgwo-paper never falls back (Tables 3, 5)."""
     t0 = time.perf_counter()
     if planner not in PLANNERS:
         raise ValueError(f"unknown planner {planner!r}; choose from {', '.join(PLANNERS)}")
@@ -252,6 +261,38 @@ def create_plan(grid: Grid | None, start, goal, planner: str = "gsgwo", seed: in
     goal = (float(goal[0]), float(goal[1]))
     if planner in GUIDED:
         return guided_plan(grid, start, goal, planner, seed, config, t0)
+    result = swarm_plan(grid, start, goal, planner, seed, config, t0)
+    if result.feasible or not config.fallback or planner in NEVER_FALLS_BACK or result.reason not in FALLS_BACK_ON:
+        return result
+    # the guide's search kernel (and numba) load once per process, apart from the planning time
+    load_s = warm_up_guided()
+    guided = guided_plan(grid, start, goal, FALLBACK_PLANNER, seed, config, t0 + load_s)
+    return replace(guided, load_ms=load_s * 1e3, evaluations=guided.evaluations + result.evaluations,
+                   handed_over=f"{planner}: {result.reason}")
+
+
+def warm_up_guided() -> float:
+    """Load the guided planner's kernels (the guide's A*, the path cost) now; seconds it took
+    (about 0 once loaded)."""
+    from wolfnav.planner import guide
+    from wolfnav.planner import pathcost as pc
+
+    t = time.perf_counter()
+    guide.warm_up()
+    pc.warm_up()
+    return time.perf_counter() - t
+
+
+# The plan the paper's way failed for want of room that the robot itself may have: the costmap's
+# planner decides (lethal only inside the robot radius).
+FALLS_BACK_ON = ("no_feasible_path", "unreachable", "start_occupied", "goal_occupied")
+FALLBACK_PLANNER = "gsgwo-guided"
+NEVER_FALLS_BACK = ("gsgwo-paper",)
+
+
+def swarm_plan(grid: Grid | None, start, goal, planner: str, seed: int, config: PlannerConfig,
+               t0: float) -> PlanResult:
+    """The paper's way: W waypoints optimized against r + margin as a wall (PathCost)."""
     reason = check_endpoints(grid, start, goal, config.inflation_m)
     if reason:
         return _fail(planner, seed, reason, t0)

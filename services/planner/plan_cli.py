@@ -44,6 +44,9 @@ def add_search_arguments(p: argparse.ArgumentParser) -> None:
                    help="budget per plan in cost evaluations (default 0: K and the restarts decide)")
     p.add_argument("--budget-ms", type=float, metavar="MS",
                    help="wall-clock cap per plan: the best so far at MS (default 0: none; ignored in lockstep)")
+    p.add_argument("--no-fallback", dest="fallback", action="store_false", default=None,
+                   help="gsgwo, gwo, pso: report their own failure instead of handing the request to "
+                        "gsgwo-guided (the default hands over when they find no room)")
 
 
 def search_config(args: argparse.Namespace, params_file: str | None) -> PlannerConfig:
@@ -60,6 +63,8 @@ def search_config(args: argparse.Namespace, params_file: str | None) -> PlannerC
         config = replace(config, **{name: value})
         if name == "iterations":
             config = replace(config, guided_iterations=value)
+    if getattr(args, "fallback", None) is False:
+        config = replace(config, fallback=False)
     return config
 
 
@@ -125,6 +130,8 @@ def result_json(result: PlanResult, raw: bool = False, load_ms: float | None = N
         doc["load_ms"] = round(float(load_ms), 2)
     if not result.feasible:
         doc["reason"] = result.reason
+    if result.handed_over:
+        doc["handed_over"] = result.handed_over
     return doc
 
 
@@ -154,6 +161,7 @@ def main(args: argparse.Namespace) -> int:
     from wolfnav.planner.core import create_plan
 
     result = create_plan(grid, start, goal, args.planner, args.seed, config)
+    load_ms += result.load_ms  # a hand-over to gsgwo-guided loaded its kernels inside the call
     doc = result_json(result, args.raw, load_ms)
     if args.json:
         print(json.dumps(doc))
@@ -161,6 +169,8 @@ def main(args: argparse.Namespace) -> int:
         which = "raw optimizer path" if args.raw else "post-processed path"
         print(f"{name}: {args.planner} seed {args.seed}, {config.waypoints} waypoints, "
               f"N={config.population}, K={config.guided_iterations if args.planner in GUIDED else config.iterations}, grid {grid.width}x{grid.height} at {grid.resolution_m:g} m")
+        if result.handed_over:
+            print(f"{result.handed_over}: handed to {result.planner} (--no-fallback keeps {args.planner}'s answer)")
         if result.feasible:
             print(f"feasible, {which}: {doc['length_m']:.3f} m (raw {result.length_m:.3f} m, "
                   f"fitness {result.fitness:.3f}), {result.time_ms:.1f} ms (+ {load_ms:.0f} ms load), "

@@ -43,18 +43,22 @@ def test_path_cost_straight_and_through_a_disc(scenario_factory):
 def test_statuses_start_goal_occupied_and_no_map(scenario_factory):
     sc = scenario_factory([dict(kind="circle", center=(5.0, 5.0), radius_m=1.0)])
     grid = rasterize(sc, 0.05)
-    assert create_plan(grid, (5.0, 5.0), (9.0, 9.0)).reason == "start_occupied"
-    assert create_plan(grid, (1.0, 1.0), (5.5, 5.0)).reason == "goal_occupied"
-    assert create_plan(grid, (1.0, 1.0), (6.2, 5.0)).reason == "goal_occupied"  # within the inflation
+    own = PlannerConfig(fallback=False)  # the paper's way's own statuses (the default hands some over)
+    assert create_plan(grid, (5.0, 5.0), (9.0, 9.0), config=own).reason == "start_occupied"
+    assert create_plan(grid, (1.0, 1.0), (5.5, 5.0), config=own).reason == "goal_occupied"
+    assert create_plan(grid, (1.0, 1.0), (6.2, 5.0), config=own).reason == "goal_occupied"  # within the inflation
     # the guided planner: lethal below r only; the soft zone beyond is allowed, and paid
     assert create_plan(grid, (1.0, 1.0), (6.15, 5.0), "gsgwo-guided").reason == "goal_occupied"
     assert create_plan(grid, (1.0, 1.0), (6.25, 5.0), "gsgwo-guided").feasible
-    assert create_plan(grid, (1.0, 1.0), (6.25, 5.0)).reason == "goal_occupied"  # r + margin
+    assert create_plan(grid, (1.0, 1.0), (6.25, 5.0), config=own).reason == "goal_occupied"  # r + margin
+    handed = create_plan(grid, (1.0, 1.0), (6.25, 5.0))  # the default: the guided planner's answer
+    assert handed.feasible and handed.handed_over == "gsgwo: goal_occupied"
+    assert create_plan(grid, (1.0, 1.0), (5.5, 5.0)).reason == "goal_occupied"  # inside r: for both
     assert create_plan(grid, (-3.0, 1.0), (9.0, 9.0)).reason == "start_outside_map"
     assert create_plan(grid, (1.0, 1.0), (30.0, 5.0)).reason == "goal_outside_map"  # issue 18 item 10
     assert create_plan(grid, (1.0, 1.0), (30.0, 5.0), "gsgwo-guided").reason == "goal_outside_map"
     assert create_plan(None, (1.0, 1.0), (9.0, 9.0)).reason == "no_map"
-    r = create_plan(grid, (5.0, 5.0), (9.0, 9.0))
+    r = create_plan(grid, (5.0, 5.0), (9.0, 9.0), config=own)
     assert not r.feasible and r.waypoints.shape == (0, 2) and math.isnan(r.length_m)
 
 
@@ -121,7 +125,8 @@ def test_no_feasible_path_after_restarts(scenario_factory):
     walls = [dict(kind="box", center=(5.0, 2.3), size=(0.4, 4.6), angle_rad=0.0),
              dict(kind="box", center=(5.0, 7.7), size=(0.4, 4.6), angle_rad=0.0)]
     sc = scenario_factory(walls, start=(1.0, 5.0), goal=(9.0, 5.0))  # a 0.8 m slot at y = 5: open
-    cfg = PlannerConfig(waypoints=1, population=4, iterations=2, restarts=1, bow_frac=0.4, jitter_frac=0.3)
+    cfg = PlannerConfig(waypoints=1, population=4, iterations=2, restarts=1, bow_frac=0.4, jitter_frac=0.3,
+                        fallback=False)  # gwo's own failure, not handed to gsgwo-guided
     grid = rasterize(sc, 0.05)
     results = [create_plan(grid, (1.0, 1.0), (9.0, 1.0), "gwo", seed=s, config=cfg) for s in range(6)]
     failed = [r for r in results if not r.feasible]
@@ -167,6 +172,12 @@ def test_door_of_2r_plus_10cm_is_planned_through_and_2r_minus_5cm_is_unreachable
         x = P[i, 0] + (5.0 - P[i, 1]) / (P[i + 1, 1] - P[i, 1]) * (P[i + 1, 0] - P[i, 0])
         assert 4.5 + r <= x <= 5.0 - r
     assert create_plan(grid, sc.robot.start, sc.robot.goal, "gsgwo-paper").reason == "unreachable"
+    # the default gsgwo finds it closed too, and hands it to gsgwo-guided: the same plan as asked of that
+    closed_for_gsgwo = create_plan(grid, sc.robot.start, sc.robot.goal, "gsgwo", 1, PlannerConfig(fallback=False))
+    assert closed_for_gsgwo.reason == "unreachable"
+    handed = create_plan(grid, sc.robot.start, sc.robot.goal, "gsgwo", 1)
+    assert handed.feasible and handed.planner == "gsgwo-guided" and handed.handed_over == "gsgwo: unreachable"
+    assert np.array_equal(handed.post_waypoints, create_plan(grid, sc.robot.start, sc.robot.goal, "gsgwo-guided", 1).post_waypoints)
     closed = rasterize(scenario_factory(door_world(2 * r - 0.05), start=(2.0, 2.0), goal=(8.0, 8.0)), 0.05)
     res = create_plan(closed, (2.0, 2.0), (8.0, 8.0), "gsgwo-guided")
     assert not res.feasible and res.reason == "unreachable"

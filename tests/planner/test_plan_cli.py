@@ -60,7 +60,8 @@ def test_plan_unreachable_exits_1_with_reason(tmp_path, capsys):
     code, out, _ = _run(["plan", str(path), "--json"], capsys)
     doc = json.loads(out)
     assert code == 1 and doc["feasible"] is False and doc["reason"] == "unreachable"
-    assert set(doc) == KEYS | {"reason"} and doc["waypoints"] == [] and doc["length_m"] is None
+    assert set(doc) == KEYS | {"reason", "handed_over"} and doc["waypoints"] == [] and doc["length_m"] is None
+    assert doc["handed_over"] == "gsgwo: unreachable"  # and the guided planner's guide proved it
     code, out, _ = _run(["plan", str(path)], capsys)
     assert code == 1 and "unreachable" in out
 
@@ -82,6 +83,25 @@ def test_plan_json_through_a_door_of_2r_plus_10cm_not_2r_minus_5cm(tmp_path, cap
     code, out, _ = _run(["plan", str(_door_file(tmp_path, 0.35)), "--planner", "gsgwo-guided", "--json"], capsys)
     doc = json.loads(out)
     assert code == 1 and doc["feasible"] is False and doc["reason"] == "unreachable"
+
+
+def test_the_default_planner_hands_a_door_it_finds_closed_to_the_guided_one(tmp_path, capsys):
+    """gsgwo at r + 0.1 m finds a 0.5 m door closed (`unreachable`, as the paper plans); the default
+    hands the request to gsgwo-guided, which plans through it and says so; --no-fallback keeps
+    gsgwo's own answer, and a door too narrow for the robot stays unreachable either way."""
+    door = str(_door_file(tmp_path, 0.5))
+    code, out, _ = _run(["plan", door, "--json"], capsys)
+    doc = json.loads(out)
+    assert code == 0 and doc["feasible"] and doc["planner"] == "gsgwo-guided"
+    assert doc["handed_over"] == "gsgwo: unreachable" and set(doc) == KEYS | {"handed_over"}
+    code, out, _ = _run(["plan", door, "--json", "--no-fallback"], capsys)
+    doc = json.loads(out)
+    assert code == 1 and doc["planner"] == "gsgwo" and doc["reason"] == "unreachable" and "handed_over" not in doc
+    code, out, _ = _run(["plan", door], capsys)
+    assert "gsgwo: unreachable: handed to gsgwo-guided" in out
+    code, out, _ = _run(["plan", str(_door_file(tmp_path, 0.35)), "--json"], capsys)
+    doc = json.loads(out)
+    assert code == 1 and doc["reason"] == "unreachable" and doc["handed_over"] == "gsgwo: unreachable"
 
 
 @pytest.mark.parametrize("argv", [
