@@ -45,6 +45,7 @@ from pathlib import Path
 
 import numpy as np
 
+from wolfnav import lifetime
 from wolfnav.bench.report import Progress, print_table, write_json
 from wolfnav.bench.runs import RunSpec, run_one
 from wolfnav.errors import InputError
@@ -294,7 +295,9 @@ def main(args: argparse.Namespace) -> int:
     bar = Progress(len(tasks), "nav")
     t0 = time.perf_counter()
     rows = []
-    with ProcessPoolExecutor(max_workers=args.jobs) as pool:
+    # workers end with the bench (a SIGTERM to it alone left them and their runs going)
+    with ProcessPoolExecutor(max_workers=args.jobs, initializer=lifetime.die_with_parent,
+                             initargs=(os.getpid(),)) as pool:
         futures = [pool.submit(run_and_judge, t) for t in tasks]
         for fut in as_completed(futures):
             row = fut.result()

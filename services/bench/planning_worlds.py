@@ -24,12 +24,14 @@ from __future__ import annotations
 import argparse
 import datetime as dt
 import math
+import os
 import time
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
 
 import numpy as np
 
+from wolfnav import lifetime
 from wolfnav.bench.report import Progress, percentiles, print_table, write_json
 from wolfnav.errors import InputError
 
@@ -135,7 +137,9 @@ def main(args: argparse.Namespace) -> int:
     bar = Progress(len(tasks), "planning")
     rows: list[dict] = []
     t0 = time.perf_counter()
-    with ProcessPoolExecutor(max_workers=args.jobs) as pool:
+    # workers end with the bench (a SIGTERM to it alone left them and their runs going)
+    with ProcessPoolExecutor(max_workers=args.jobs, initializer=lifetime.die_with_parent,
+                             initargs=(os.getpid(),)) as pool:
         for fut in as_completed([pool.submit(plan_world, t) for t in tasks]):
             got = fut.result()
             rows += got

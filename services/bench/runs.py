@@ -20,6 +20,8 @@ import subprocess
 import sys
 import time
 from concurrent.futures import ThreadPoolExecutor
+
+from wolfnav import lifetime
 from dataclasses import dataclass, field
 from typing import Callable, Iterable
 
@@ -65,7 +67,8 @@ def _attempt(spec: RunSpec) -> dict:
     t0 = time.perf_counter()
     wall_limit_s = (spec.timeout_s / spec.rate if spec.rate > 0 else spec.timeout_s) + WALL_MARGIN_S
     try:
-        proc = subprocess.run(spec.argv(), capture_output=True, text=True, timeout=wall_limit_s)
+        proc = subprocess.run(spec.argv(), capture_output=True, text=True, timeout=wall_limit_s,
+                              preexec_fn=lifetime.stop_with_parent)  # the run stops if this process ends
     except subprocess.TimeoutExpired:
         return {"reached": False, "collisions": 0, "reason": "error", "error": "hung (wall timeout)",
                 "exit_code": None, "wall_s": time.perf_counter() - t0}

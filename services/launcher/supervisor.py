@@ -12,34 +12,13 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from wolfnav.lifetime import stop_with_parent
 from wolfnav.netutil import ask_for_stacks, kill_group, signal_state
 
 if TYPE_CHECKING:
     from wolfnav.launcher.graph import NodeSpec
 
 log = logging.getLogger("wolfnav.launcher")
-
-
-def _load_prctl():
-    try:
-        import ctypes
-        return ctypes.CDLL(None, use_errno=True).prctl
-    except (OSError, AttributeError):  # not Linux: nothing to set
-        return None
-
-
-_PRCTL = _load_prctl()  # looked up here, in the parent: the child between fork and exec does no imports
-
-
-def stop_with_parent() -> None:
-    """In the child, before exec: SIGTERM it when the launcher dies (Linux PR_SET_PDEATHSIG = 1).
-
-    A service runs in a session of its own so that a Ctrl-C in the terminal reaches the launcher
-    alone, which stops the services in order; but then a launcher killed with SIGKILL (a test's
-    timeout, the OOM killer) left its whole graph running. SIGTERM lets the recorder finish its
-    file."""
-    if _PRCTL is not None:
-        _PRCTL(1, int(signal.SIGTERM), 0, 0, 0)
 
 
 @dataclass

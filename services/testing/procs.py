@@ -10,7 +10,7 @@ import os
 import subprocess
 import sys
 
-from wolfnav.launcher.supervisor import stop_with_parent
+from wolfnav.lifetime import stop_with_parent
 from wolfnav.netutil import free_port, kill_group, stop_process_group, wait_port
 
 # Every process spawn() started and nobody has stopped yet.

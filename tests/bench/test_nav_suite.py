@@ -103,3 +103,4 @@ def test_packaged_suite_runs_a_sample(tmp_path):
                           "--out", tmp_path)) == 0
     (run,) = _doc(tmp_path)["runs"]
     assert run["outcome"] in ("success", "timeout", "contact") and run["exit_code"] in (0, 1)
+
