@@ -194,12 +194,15 @@ def _odom_sequence(log):
     return [d for i, d in enumerate(seq) if i == 0 or d != seq[i - 1]], rec.recovered
 
 
+REFETCH_LINE = "asking the map's publishers for it again"  # wolfnav.planner.node's warning
+
+
 def _comparable(log) -> tuple[float, dict[str, list]]:
     """The run's last sim tick, and every topic's messages before it in a form two lockstep runs
     must share: repeats dropped (a waiting lockstep sim republishes its state a wall-clock-dependent
     number of times), the planner's own wall-clock timing taken out, and the map server's start-up
     rosout line and the planner's waiting words (no_map, no_pose: which of map, goal and odom came
-    first) left out, races in any run (rosout is not latched: the recorder may not listen yet). The sim's own t = 0 state (republished while it waits for the first command,
+    first; its warning when the map is a second late and it asks for it again) left out, races in any run (rosout is not latched: the recorder may not listen yet). The sim's own t = 0 state (republished while it waits for the first command,
     its watchdog flag depending on how long that took) and what answers the last tick (racing the
     launcher's stop) are left out too."""
     import re
@@ -212,7 +215,7 @@ def _comparable(log) -> tuple[float, dict[str, list]]:
             item = msg.data
             if ch.topic in ("/planner/status", "/rosout"):
                 text = re.sub(r"\d+ ms", "_ ms", d.reason if ch.topic == "/planner/status" else d.msg)
-                if (ch.topic == "/rosout" and d.name == "mapserver") or \
+                if (ch.topic == "/rosout" and (d.name == "mapserver" or REFETCH_LINE in d.msg)) or \
                         (ch.topic == "/planner/status" and d.status in ("no_map", "no_pose")):
                     continue
                 item = (d.status, d.plan_id, d.length_m, text) if ch.topic == "/planner/status" else (d.name, text)
