@@ -49,7 +49,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help="scenario file or packaged name (default paper-s2; `wolfnav scenarios` lists them)")
     p.add_argument("--graph", metavar="FILE",
                    help="process graph (TOML launch file) or packaged name: default, two-robots (default: default)")
-    p.add_argument("--planner", choices=sorted(PLANNERS), default="gsgwo", help="global planner (default gsgwo)")
+    p.add_argument("--planner", choices=sorted(PLANNERS), default="gsgwo", help="global planner (default gsgwo, the paper's way, handing to gsgwo-guided what it finds no room for)")
     p.add_argument("--controller", choices=["idwa", "dwa"], default="idwa", help="local controller (default idwa)")
     p.add_argument("--seed", type=int, default=0, help="seed for the planner and the lidar noise (default 0)")
     p.add_argument("--rate", type=float, default=1.0,

@@ -26,7 +26,7 @@ log = logging.getLogger("wolfnav.planner")
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--planner", choices=sorted(PLANNERS), default="gsgwo", help="optimizer (default gsgwo)")
+    p.add_argument("--planner", choices=sorted(PLANNERS), default="gsgwo", help="optimizer (default gsgwo, the paper's way, handing to gsgwo-guided what it finds no room for (--no-fallback: not))")
     p.add_argument("--seed", type=int, default=0, help="base seed; plan attempt i uses a seed derived from it and i")
     add_search_arguments(p)
     p.add_argument("--lockstep", action="store_true",

@@ -24,7 +24,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--map", metavar="FILE.yaml", help="a ROS map_server map (YAML beside its PGM/PNG) instead")
     p.add_argument("--start", type=point, metavar="X,Y[,θ]", help="with --map: the start in m (θ in rad is ignored)")
     p.add_argument("--goal", type=point, metavar="X,Y", help="with --map: the goal in m")
-    p.add_argument("--planner", choices=sorted(PLANNERS), default="gsgwo", help="default gsgwo")
+    p.add_argument("--planner", choices=sorted(PLANNERS), default="gsgwo", help="default gsgwo, the paper's way, handing to gsgwo-guided what it finds no room for (--no-fallback: not)")
     p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.add_argument("--raw", action="store_true", help="report the optimizer's own path, not the post-processed one")
