@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import argparse
 import logging
+import math
 import time
 from dataclasses import replace
 
@@ -106,9 +107,22 @@ def serve(node: Node, handler: PlannerHandler) -> int:
     return 0
 
 
+def no_kernel_mid_run() -> None:
+    """Lockstep: cost paths in numpy for the whole run unless the kernel is loaded before it (the
+    guided planners'). The switch after KERNEL_AFTER_S came in the middle of a replan: numba's
+    compile (a fresh checkout) or load took seconds on a loaded machine, longer than the lockstep
+    controller waits for a replan's answer (1.5 s), and the run went on with the old plan (CI, two
+    lockstep runs at once). numpy gives the same bits, so no result changes."""
+    from wolfnav.planner import pathcost
+
+    pathcost.KERNEL_AFTER_S = math.inf
+
+
 def main(args: argparse.Namespace) -> int:
     handler = make_handler(args)  # bad options fail before any session opens
     from wolfnav.planner.plan_cli import load_planner
 
+    if args.lockstep:
+        no_kernel_mid_run()
     load_planner(args.planner)  # the guided planners' A* kernel before liveliness, not in the first plan
     return run_service(SERVICE, args, lambda node: serve(node, handler), token=False)

@@ -193,6 +193,15 @@ def test_one_plan_costs_paths_in_numpy_and_a_long_job_switches_to_the_kernel_wit
     assert once.rsplit(" ", 1)[0] == switched.rsplit(" ", 1)[0]
 
 
+def test_a_lockstep_planner_service_never_loads_the_kernel_mid_run():
+    """wolfnav.planner.node.no_kernel_mid_run: however long the numpy lookups have taken, the
+    kernel is not loaded (a load mid-run outlasted the lockstep controller's wait for a replan)."""
+    out = _fresh(PLAN_PAPER_S1.format(after=0.0).replace(
+        "plan = create_plan", "from wolfnav.planner.node import no_kernel_mid_run; no_kernel_mid_run()\n"
+        "pathcost._NUMPY_SPENT_S[0] = 1e9\nplan = create_plan"))
+    assert out.endswith("False"), out
+
+
 def test_soft_costs_kernel_equal_numpy(s1):
     """With a per-cell soft cost (wolfnav.costmap), kernel and numpy pay the same soft integral."""
     from wolfnav.costmap import for_robot
