@@ -20,10 +20,10 @@ import subprocess
 import sys
 import time
 from concurrent.futures import ThreadPoolExecutor
-
-from wolfnav import lifetime
 from dataclasses import dataclass, field
 from typing import Callable, Iterable
+
+from wolfnav import lifetime
 
 WALL_MARGIN_S = 120.0  # wall seconds beyond the sim timeout before a child counts as hung
 

@@ -279,7 +279,7 @@ def warm_up_guided() -> float:
 
     t = time.perf_counter()
     guide.warm_up()
-    pc.warm_up()
+    pc.warm_up()  # numba is in now: the path-cost kernel costs little more
     return time.perf_counter() - t
 
 

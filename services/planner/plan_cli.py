@@ -9,7 +9,6 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import time
 from dataclasses import replace
 from pathlib import Path
 
@@ -141,13 +140,11 @@ def load_planner(planner: str) -> float:
     their kernels load now (from numba's cache, or compiled). The others cost paths in numpy until
     that has taken as long as loading the kernel would (pathcost.KERNEL_AFTER_S): a plan or a
     handful of replans never pay numba's 0.4 s."""
-    from wolfnav.planner import guide, pathcost
+    if planner not in GUIDED:
+        return 0.0
+    from wolfnav.planner.core import warm_up_guided
 
-    t0 = time.perf_counter()
-    if planner in GUIDED:
-        guide.warm_up()
-        pathcost.warm_up()  # numba is in now: the path-cost kernel costs little more
-    return (time.perf_counter() - t0) * 1e3
+    return warm_up_guided() * 1e3
 
 
 def main(args: argparse.Namespace) -> int:
